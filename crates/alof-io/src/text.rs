@@ -184,10 +184,21 @@ pub(crate) fn parse_i64(token: &[u8]) -> Option<i64> {
     }
 }
 
-/// A token shown in a message: lossy UTF-8, cut to a readable length.
+/// A token shown in a message: quoted text cut to a readable length (tabs and line ends
+/// escaped), or, where it is not text (invalid UTF-8 or other control characters: a binary or
+/// random file), its first bytes in hex, so that a message never carries terminal garbage.
 pub(crate) fn show(token: &[u8]) -> String {
     const MAX: usize = 40;
-    let text = String::from_utf8_lossy(token);
+    const MAX_BYTES: usize = 8;
+    let Ok(text) = std::str::from_utf8(token) else {
+        return binary(token, MAX_BYTES);
+    };
+    if text
+        .chars()
+        .any(|c| c.is_control() && !matches!(c, '\t' | '\r' | '\n'))
+    {
+        return binary(token, MAX_BYTES);
+    }
     let mut out: String = text
         .chars()
         .take(MAX)
@@ -197,6 +208,19 @@ pub(crate) fn show(token: &[u8]) -> String {
         out.push('…');
     }
     format!("'{out}'")
+}
+
+/// `binary data (bytes 6f 17 1f …)`: the first `max` bytes of `token` in hex.
+fn binary(token: &[u8], max: usize) -> String {
+    let mut out = String::from("binary data (bytes");
+    for b in token.iter().take(max) {
+        out.push_str(&format!(" {b:02x}"));
+    }
+    if token.len() > max {
+        out.push_str(" …");
+    }
+    out.push(')');
+    out
 }
 
 /// Capacity to reserve for `announced` items when the rest of the input, `remaining` bytes,
@@ -213,6 +237,19 @@ pub(crate) fn capped(announced: u64, remaining: usize, min_bytes_each: usize) ->
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn shown_tokens_are_text_or_hex_never_garbage() {
+        assert_eq!(show(b"PLY"), "'PLY'");
+        assert_eq!(show("é".as_bytes()), "'é'");
+        assert_eq!(show(b"o\x17\x1f"), "binary data (bytes 6f 17 1f)");
+        assert_eq!(
+            show(b"\xff\xfe\x00\x01\x02\x03\x04\x05\x06"),
+            "binary data (bytes ff fe 00 01 02 03 04 05 …)"
+        );
+        let long = [b'a'; 50];
+        assert_eq!(show(&long), format!("'{}…'", "a".repeat(40)));
+    }
 
     #[test]
     fn lines_strip_crlf_and_count() {

@@ -73,7 +73,20 @@ pub fn write_atomic(
         };
         builder.permissions(permissions);
     }
-    let mut tmp = builder.tempfile_in(folder).map_err(io_error)?;
+    // tempfile's error names its random temporary path, which the user never asked for: say
+    // which folder refused the file instead, with the system's reason.
+    let mut tmp = builder.tempfile_in(folder).map_err(|e| {
+        // Its message is "REASON at path \"TEMPORARY\"".
+        let text = e.to_string();
+        let reason = text.split(" at path ").next().unwrap_or(&text);
+        io_error(io::Error::new(
+            e.kind(),
+            format!(
+                "cannot create a file in folder {}: {reason}",
+                folder.display()
+            ),
+        ))
+    })?;
     {
         let mut out = BufWriter::with_capacity(1 << 16, tmp.as_file_mut());
         write(&mut out).map_err(io_error)?;

@@ -298,3 +298,86 @@ fn lying_headers_fail_fast_without_allocating() {
         eprintln!("{e}");
     }
 }
+
+/// A PLY header with the given encoding, counts and types, as generated below.
+fn ply_header(
+    encoding: &str,
+    n_vertex: u64,
+    n_face: u64,
+    coord: &str,
+    count: &str,
+    index: &str,
+) -> Vec<u8> {
+    format!(
+        "ply\nformat {encoding} 1.0\nelement vertex {n_vertex}\nproperty {coord} x\nproperty {coord} y\nproperty {coord} z\nelement face {n_face}\nproperty list {count} {index} vertex_indices\nend_header\n"
+    )
+    .into_bytes()
+}
+
+/// Counts a header may announce: small, around the 32-bit limit, and huge.
+fn any_count() -> impl Strategy<Value = u64> {
+    prop_oneof![
+        0u64..8,
+        Just(u64::from(u32::MAX)),
+        Just(u64::from(u32::MAX) + 1),
+        Just(4_000_000_000),
+        Just(u64::MAX),
+        any::<u64>(),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: fuzz_cases(), ..ProptestConfig::default() })]
+
+    /// PLY in all three encodings (binary big-endian included) with arbitrary element counts
+    /// and property types, followed by arbitrary bytes: a mesh or an error, quickly, and no
+    /// allocation beyond what the bytes could describe (a reservation of what a lying count
+    /// announces would abort the test process).
+    #[test]
+    fn ply_headers_with_lying_counts_never_panic(
+        encoding in prop::sample::select(vec!["ascii", "binary_little_endian", "binary_big_endian"]),
+        n_vertex in any_count(),
+        n_face in any_count(),
+        coord in prop::sample::select(vec!["float", "double", "uchar", "int", "short", "float64"]),
+        count in prop::sample::select(vec!["uchar", "ushort", "uint", "int", "char"]),
+        index in prop::sample::select(vec!["int", "uint", "uchar", "short", "uint32"]),
+        body in prop::collection::vec(any::<u8>(), 0..400),
+    ) {
+        let mut bytes = ply_header(encoding, n_vertex, n_face, coord, count, index);
+        bytes.extend(body);
+        let start = std::time::Instant::now();
+        check_all(&bytes)?;
+        prop_assert!(start.elapsed().as_secs_f64() < 2.0);
+    }
+
+    /// `OFF BINARY` with arbitrary counts in either byte order, then arbitrary bytes.
+    #[test]
+    fn off_binary_with_lying_counts_never_panic(
+        counts in prop::array::uniform3(prop_oneof![0i32..8, Just(i32::MAX), Just(-1), any::<i32>()]),
+        big in any::<bool>(),
+        body in prop::collection::vec(any::<u8>(), 0..400),
+    ) {
+        let mut bytes = b"OFF BINARY\n".to_vec();
+        for c in counts {
+            bytes.extend(if big { c.to_be_bytes() } else { c.to_le_bytes() });
+        }
+        bytes.extend(body);
+        let start = std::time::Instant::now();
+        check_all(&bytes)?;
+        check_all(&gzip(&bytes))?;
+        prop_assert!(start.elapsed().as_secs_f64() < 2.0);
+    }
+
+    /// Binary STL with an arbitrary triangle count and a body that may not match it.
+    #[test]
+    fn stl_binary_with_lying_counts_never_panic(
+        header in prop::collection::vec(any::<u8>(), 80),
+        count in prop_oneof![0u32..8, Just(u32::MAX), any::<u32>()],
+        body in prop::collection::vec(any::<u8>(), 0..400),
+    ) {
+        let mut bytes = header;
+        bytes.extend(count.to_le_bytes());
+        bytes.extend(body);
+        check_all(&bytes)?;
+    }
+}

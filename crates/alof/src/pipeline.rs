@@ -313,7 +313,130 @@ type ChartResult = (
     Option<SparseColMat<u32, f64>>,
 );
 
+/// The power of two `f` that brings the largest extent of the bounding box of `positions` into
+/// [1, 2) (1 for an empty or degenerate box). Multiplying by a power of two is exact, so
+/// `positions · f` is the same mesh, and it is the same bit for bit for any input scaled by a
+/// power of two.
+fn unit_scale(positions: &[[f64; 3]]) -> f64 {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in positions {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    // Half extents cannot overflow for finite coordinates.
+    let half = (0..3)
+        .map(|k| 0.5 * hi[k] - 0.5 * lo[k])
+        .fold(0.0, f64::max);
+    if !(half.is_finite() && half > 0.0) {
+        return 1.0;
+    }
+    // half = m · 2^e with m in [1, 2): the extent is m · 2^(e+1), so f = 2^-(e+1).
+    let e = half.log2().floor() as i32;
+    // 2^-(e+1) can be subnormal or overflow only for |e| near 1023; powi with two halves
+    // keeps it exact where it is representable.
+    let f = 2f64.powi(-(e + 1) / 2) * 2f64.powi(-(e + 1) - (-(e + 1) / 2));
+    if f.is_finite() && f > 0.0 { f } else { 1.0 }
+}
+
+/// Runs [`flatten_chart_core`] on the chart scaled to unit size, then scales the UVs and the
+/// dimensioned report figures back to the input's units. The local flattening, the eigen
+/// solve, the aspect correction and the refinement then see the same numbers whatever the
+/// input's units (1e-30 or 1e30), so their tolerances act the same on every scale (the dense
+/// eigen path adds an absolute 1.0 to its shift, which swamped a B of size 1e-60), no
+/// intermediate overflows or underflows (coordinates up to 1e±300 work), and the UVs do not
+/// depend on the scale of the mesh (up to rounding; bit for bit for powers of two). The map is
+/// then turned by a half turn where needed ([`fix_half_turn`]) and checked to be finite.
 fn flatten_chart_impl(
+    mesh: &TriMesh,
+    options: &Options,
+    keep_b: bool,
+) -> Result<ChartResult, Error> {
+    let f = unit_scale(&mesh.positions);
+    if f == 1.0 {
+        let mut result = flatten_chart_core(mesh, options, keep_b)?;
+        check_finite(&result.0)?;
+        fix_half_turn(&mut result.0);
+        return Ok(result);
+    }
+    let unit = TriMesh {
+        positions: mesh.positions.iter().map(|p| p.map(|x| x * f)).collect(),
+        triangles: mesh.triangles.clone(),
+    };
+    let (mut uv, mut report, t, mut b) = flatten_chart_core(&unit, options, keep_b)?;
+    drop(unit);
+    check_finite(&uv)?;
+    // Back to input units: lengths (UVs) scale with 1/f; areas, B and its eigenvalues and
+    // residuals with 1/f². The raw eigenvectors are unit vectors whatever the scale; the
+    // aspect correction M = H^{1/2} scales with 1/f² and the area scale after it with f
+    // (measured: both exact under a power-of-two scaling of the input); without M the area
+    // scale is a length factor, 1/f.
+    let (inv, inv2) = (1.0 / f, 1.0 / (f * f));
+    uv.iter_mut().for_each(|p| *p = [p[0] * inv, p[1] * inv]);
+    fix_half_turn(&mut uv);
+    report.surface_area *= inv2;
+    report.mean_diag_b *= inv2;
+    report.eigenvalues = report.eigenvalues.map(|x| x * inv2);
+    report.residuals = report.residuals.map(|x| x * inv2);
+    report.next_eigenvalue = report.next_eigenvalue.map(|x| x * inv2);
+    match &mut report.normalization.aspect {
+        Some(m) => {
+            *m = m.map(|row| row.map(|x| x * inv2));
+            report.normalization.scale *= f;
+        }
+        None => report.normalization.scale *= inv,
+    }
+    if let Some(b) = &mut b {
+        b.val_mut().iter_mut().for_each(|x| *x *= inv2);
+    }
+    Ok((uv, report, t, b))
+}
+
+/// The last guard against garbage output: a chart map with a NaN or infinite UV is a
+/// numerical failure ([`Error::Numerical`], exit code 2), never written.
+fn check_finite(uv: &[[f64; 2]]) -> Result<(), Error> {
+    match uv
+        .iter()
+        .position(|p| !(p[0].is_finite() && p[1].is_finite()))
+    {
+        None => Ok(()),
+        Some(v) => Err(Error::Numerical(format!(
+            "the map of a chart has a non-finite UV {:?} at its vertex {v} (of {})",
+            uv[v],
+            uv.len()
+        ))),
+    }
+}
+
+/// Picks one of the two maps that differ by a half turn, (u, v) and (−u, −v), in a way that
+/// depends on the mesh only: the one whose coordinates grow with the vertex numbers,
+/// Σ (i − ī)(u_i + v_i) ≥ 0. The principal-axis rotation of `align::aspect::normalize` fixes
+/// the axes but not their direction, which then follows the arbitrary sign of the eigenvectors
+/// (the dense solver's flips with the last bit of the input: a mesh and the same mesh scaled by
+/// 1e-30 came out turned by 180°).
+fn fix_half_turn(uv: &mut [[f64; 2]]) {
+    let n = uv.len();
+    if n == 0 {
+        return;
+    }
+    let mid = (n - 1) as f64 / 2.0;
+    let centre = uv.iter().fold([0.0; 2], |a, p| [a[0] + p[0], a[1] + p[1]]);
+    let centre = [centre[0] / n as f64, centre[1] / n as f64];
+    let trend: f64 = uv
+        .iter()
+        .enumerate()
+        .map(|(i, p)| (i as f64 - mid) * (p[0] - centre[0] + p[1] - centre[1]))
+        .sum();
+    if trend < 0.0 {
+        for p in uv.iter_mut() {
+            *p = [2.0 * centre[0] - p[0], 2.0 * centre[1] - p[1]];
+        }
+    }
+}
+
+fn flatten_chart_core(
     mesh: &TriMesh,
     options: &Options,
     keep_b: bool,
