@@ -128,6 +128,9 @@ pub fn run(args: &FlattenArgs) -> Result<()> {
     if let Some(json) = &args.solve.json {
         check_output_path(json)?;
     }
+    if let Some(prefix) = &args.solve.png {
+        crate::render_cmd::check_png_prefix(prefix)?;
+    }
     let progress = Progress::new(args.solve.quiet);
     progress.stage(format!("reading {}", args.input.display()));
     let start = Instant::now();
@@ -137,7 +140,21 @@ pub fn run(args: &FlattenArgs) -> Result<()> {
     if crate::pins::requested(args) {
         let result = crate::pins::run_flatten(&raw, &name, &output, args, read_time, &progress);
         progress.finish();
-        return result;
+        result?;
+        // The constrained path keeps its result to itself: draw the OBJ it has just written.
+        if let Some(prefix) = &args.solve.png {
+            let title = args
+                .input
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned());
+            let lines = crate::render_cmd::write_obj_pictures(
+                &output,
+                title.as_deref().unwrap_or(&name),
+                prefix,
+            )?;
+            print_picture_lines(&lines, &args.solve);
+        }
+        return Ok(());
     }
     let result = solve_and_write(&raw, &name, &output, &args.solve, read_time, &progress);
     progress.finish();
@@ -158,14 +175,35 @@ pub fn solve_and_write(
         raw.positions.len(),
         raw.n_faces()
     ));
+    if let Some(prefix) = &solve.png {
+        crate::render_cmd::check_png_prefix(prefix)?;
+    }
     let options = options(solve);
     let result = parameterize(raw, &options).with_context(|| format!("flattening {name}"))?;
     progress.stage(format!("writing {}", output.display()));
     let start = Instant::now();
     write_result(raw, &result, name, output)?;
     let write_time = start.elapsed();
+    let pictures = match &solve.png {
+        Some(prefix) => {
+            progress.stage("drawing the pictures");
+            crate::render_cmd::write_flatten_pictures(&result, name, prefix)?
+        }
+        None => Vec::new(),
+    };
     let report = Report::new(name, output, raw, &result, &options, read_time, write_time);
-    emit_report(&report, solve, progress)
+    emit_report(&report, solve, progress)?;
+    print_picture_lines(&pictures, solve);
+    Ok(())
+}
+
+/// Prints the `--png` summary lines (unless `--quiet`).
+fn print_picture_lines(lines: &[String], solve: &SolveArgs) {
+    if !solve.quiet {
+        for line in lines {
+            println!("{line}");
+        }
+    }
 }
 
 /// Writes the JSON report (with `--json`) and prints the warnings and the summary (unless
