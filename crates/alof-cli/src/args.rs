@@ -30,8 +30,14 @@ pub enum Command {
     BenchPins(BenchPinsArgs),
     /// Score any UV map (OBJ with vt): distortion, charts, overlaps.
     Metrics(MetricsArgs),
+    /// Draw a UV map (OBJ with vt): stretch-coloured layout (PNG/SVG), checkerboard 3D views.
+    Render(RenderArgs),
     /// Run alof and its peers on the same meshes, score all with `metrics`; write one table.
     BenchPeers(BenchPeersArgs),
+    /// Interactive editor: a local web page to pin, drag and save constraints (127.0.0.1 only).
+    Edit(EditArgs),
+    /// Time the editor's drag round trip (solve, serialisation, HTTP over loopback).
+    BenchEdit(BenchEditArgs),
 }
 
 /// Where the output UVs live.
@@ -93,6 +99,10 @@ pub struct SolveArgs {
     /// Write a JSON report (sizes, timings, eigenvalues, metrics) to this file.
     #[arg(long, value_name = "REPORT.json")]
     pub json: Option<PathBuf>,
+    /// Also draw the result: PREFIX-layout.png (UV layout coloured by stretch) and
+    /// PREFIX-checker.png (checkerboard 3D views), as `alof render` does.
+    #[arg(long, value_name = "PREFIX")]
+    pub png: Option<PathBuf>,
     /// No progress and no summary on the terminal (errors are still printed).
     #[arg(short, long)]
     pub quiet: bool,
@@ -176,6 +186,54 @@ pub struct MetricsArgs {
     pub json: Option<PathBuf>,
 }
 
+/// `alof render`.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// OBJ file (optionally .gz) whose faces reference texture coordinates (`f v/vt …`).
+    pub input: PathBuf,
+    /// Write the UV layout, triangles coloured by stretch, here (.png or .svg).
+    #[arg(long, value_name = "LAYOUT.png|.svg")]
+    pub layout: Option<PathBuf>,
+    /// Write the checkerboard 3D views here (.png).
+    #[arg(long, value_name = "VIEWS.png")]
+    pub checker: Option<PathBuf>,
+    /// Longer side of the layout's UV plot in pixels (64 to 8192).
+    #[arg(long, default_value_t = 1024)]
+    pub size: u32,
+    /// Side of each checker view in pixels (64 to 4096).
+    #[arg(long, default_value_t = 512)]
+    pub view_size: u32,
+    /// Number of checker views (1 to 8; 4 per row).
+    #[arg(long, default_value_t = 4)]
+    pub views: u32,
+    /// Checker squares per UV unit (default: 20 across the UV bounding box).
+    #[arg(long, value_name = "N")]
+    pub checks: Option<f64>,
+    /// Stretch range of the colour bar, e.g. 1:2 (default: from the data).
+    #[arg(long, value_name = "LO:HI")]
+    pub range: Option<String>,
+    /// Draw every triangle edge in the layout.
+    #[arg(long, value_enum, default_value_t = WireframeArg::Auto)]
+    pub wireframe: WireframeArg,
+    /// Title of the pictures (default: the input's file name).
+    #[arg(long)]
+    pub title: Option<String>,
+    /// No summary on the terminal (errors are still printed).
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// When the layout draws every triangle edge.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum WireframeArg {
+    /// When triangles are at least 12 px across on average.
+    Auto,
+    /// Always.
+    On,
+    /// Never.
+    Off,
+}
+
 /// `alof bench-peers`.
 #[derive(Debug, Args)]
 pub struct BenchPeersArgs {
@@ -217,5 +275,50 @@ pub struct BenchPinsArgs {
     pub updates: usize,
     /// Where to write the table.
     #[arg(long, default_value = "BENCHMARKS-constraints.md")]
+    pub out: PathBuf,
+}
+
+/// `alof edit`.
+#[derive(Debug, Args)]
+pub struct EditArgs {
+    /// Input mesh: .obj, .off, .ply, .stl, each optionally .gz.
+    pub input: PathBuf,
+    /// Constraints to start from (JSON, see docs/constraints.md).
+    #[arg(long, value_name = "FILE.json")]
+    pub constraints: Option<PathBuf>,
+    /// Where Save writes the OBJ (default: the input's name with `.uv.obj`, beside it).
+    #[arg(short, long, value_name = "OUT.obj")]
+    pub output: Option<PathBuf>,
+    /// Where Save writes the constraints (default: OUT with `.constraints.json` for `.obj`).
+    #[arg(long, value_name = "FILE.json")]
+    pub save_constraints: Option<PathBuf>,
+    /// TCP port on 127.0.0.1 (default 0: a free port chosen by the system).
+    #[arg(long, default_value_t = 0)]
+    pub port: u16,
+    /// μ² of the constraints as a multiple of mean diag(B) (default 1e4, or the file's "mu").
+    #[arg(long, value_name = "FACTOR")]
+    pub mu: Option<f64>,
+    /// Fold-free refinement of the free map (as in `flatten`).
+    #[arg(long, value_enum, default_value_t = RefineArg::Auto)]
+    pub refine: RefineArg,
+    /// Cut non-manifold edges (3+ faces) apart instead of failing.
+    #[arg(long)]
+    pub cut_nonmanifold: bool,
+    /// Drop closed components (no boundary) with a warning instead of failing.
+    #[arg(long)]
+    pub skip_closed: bool,
+}
+
+/// `alof bench-edit`.
+#[derive(Debug, Args)]
+pub struct BenchEditArgs {
+    /// Approximate vertex count of the procedural mesh (a bumpy disk with 3 holes).
+    #[arg(long, default_value_t = 50_000)]
+    pub vertices: usize,
+    /// Drag updates timed per case.
+    #[arg(long, default_value_t = 200)]
+    pub updates: usize,
+    /// Where to write the table.
+    #[arg(long, default_value = "BENCHMARKS-editor.md")]
     pub out: PathBuf,
 }

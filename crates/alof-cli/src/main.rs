@@ -9,9 +9,11 @@ mod args;
 mod bench;
 mod bench_peers;
 mod demo;
+mod edit;
 mod flatten;
 mod metrics_cmd;
 mod pins;
+mod render_cmd;
 mod report;
 
 use std::process::ExitCode;
@@ -56,7 +58,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::BenchCase(args) => bench::run_case(&args),
         Command::BenchPins(args) => pins::run_bench(&args),
         Command::Metrics(args) => metrics_cmd::run(&args),
+        Command::Render(args) => render_cmd::run(&args),
         Command::BenchPeers(args) => bench_peers::run(&args),
+        Command::Edit(args) => edit::run(&args),
+        Command::BenchEdit(args) => edit::bench::run(&args),
     }
 }
 

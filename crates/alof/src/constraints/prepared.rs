@@ -368,6 +368,7 @@ impl Parameterizer {
         Ok(Prepared {
             owner: self,
             constraints: constraints.clone(),
+            options: options.clone(),
             plans,
             warnings,
         })
@@ -681,6 +682,7 @@ struct ChartPlan {
 pub struct Prepared<'a> {
     owner: &'a Parameterizer,
     constraints: Constraints,
+    options: ConstraintOptions,
     plans: Vec<Option<ChartPlan>>,
     warnings: Vec<String>,
 }
@@ -749,6 +751,86 @@ impl Prepared<'_> {
     /// Warnings found while preparing.
     pub fn warnings(&self) -> &[String] {
         &self.warnings
+    }
+
+    /// Checks new targets for the prepared structure as [`Parameterizer::prepare`] checks the
+    /// targets it is given, without factoring: the structure is the same
+    /// ([`Constraints::same_structure`]), the values are valid ([`validate_values`]), 2 pins
+    /// of a chart have distinct targets, the targets of 3+ pins (or, with lines, the images
+    /// the rows ask for) are not nearly collinear (refused below the refuse spread). Returns
+    /// the warnings these targets give (nearly collinear, mirrored). O(s) per chart, plus the
+    /// gauge of the rows on the 2N path.
+    ///
+    /// [`Prepared::update_uv`] does not check the targets (it is the inner loop of a drag);
+    /// an interactive caller that takes targets from a user calls this first, so that a drag
+    /// cannot reach a map that preparing would have refused (e.g. all pins dragged onto one
+    /// point, collapsing the chart).
+    pub fn check_targets(&self, constraints: &Constraints) -> Result<Vec<String>, ConstraintError> {
+        self.constraints.same_structure(constraints)?;
+        validate_values(constraints)?;
+        let mut warnings = Vec::new();
+        for (chart, plan) in self.owner.charts.iter().zip(&self.plans) {
+            let (Some(system), Some(plan)) = (&chart.system, plan) else {
+                continue;
+            };
+            let free = system.free_uv();
+            match &plan.solver {
+                Solver::Free | Solver::Translation { .. } => {}
+                Solver::Similarity { rows } => {
+                    let f: Vec<[f64; 2]> = rows.iter().map(|r| free[r.local as usize]).collect();
+                    let t: Vec<[f64; 2]> = rows.iter().map(|r| r.target(constraints)).collect();
+                    let w: Vec<f64> = rows.iter().map(|r| r.weight).collect();
+                    let ok = Similarity::fit(&f, &t, &w).is_some_and(|s| s.scale() > 0.0);
+                    if !ok {
+                        let mut distinct: Vec<u64> = rows.iter().map(|r| r.vertex).collect();
+                        distinct.dedup();
+                        return Err(ConstraintError::IllPosed {
+                            chart: chart.number,
+                            reason: format!(
+                                "the 2 pins (vertices {} and {}) have the same target: the \
+                                 chart would collapse to a point",
+                                distinct[0],
+                                distinct.get(1).copied().unwrap_or(distinct[0])
+                            ),
+                        });
+                    }
+                }
+                Solver::Pins { rows, .. } => {
+                    let f: Vec<[f64; 2]> = rows.iter().map(|r| free[r.local as usize]).collect();
+                    let t: Vec<[f64; 2]> = rows.iter().map(|r| r.target(constraints)).collect();
+                    let w: Vec<f64> = rows.iter().map(|r| r.weight).collect();
+                    let fs = plan.free_spread.unwrap_or_else(|| spread(&f, &w));
+                    check_spread(
+                        chart.number,
+                        fs,
+                        spread(&t, &w),
+                        &self.options,
+                        false,
+                        &mut warnings,
+                    )?;
+                    if fit_affine(&f, &t, &w)
+                        .is_some_and(|(l, _)| l[0][0] * l[1][1] - l[0][1] * l[1][0] < 0.0)
+                    {
+                        warnings.push(mirrored_warning(chart.number));
+                    }
+                }
+                Solver::Coupled { sources, prepared } => {
+                    let g = gauge(prepared.rows(), &parameters(sources, constraints), free);
+                    check_spread(
+                        chart.number,
+                        g.free_spread,
+                        g.target_spread,
+                        &self.options,
+                        true,
+                        &mut warnings,
+                    )?;
+                    if g.mirrored {
+                        warnings.push(mirrored_warning(chart.number));
+                    }
+                }
+            }
+        }
+        Ok(warnings)
     }
 
     /// Solves for `constraints` (the prepared structure, any targets, offsets and segment end
@@ -1040,4 +1122,109 @@ pub fn parameterize_constrained(
     let prepared = p.prepare(constraints, constraint_options)?;
     let map = prepared.solve(constraints)?;
     Ok((p.to_parameterization(&map), map))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::constraints::{LineConstraint, PointConstraint};
+    use crate::shapes::flat_irregular;
+
+    fn parameterizer(nx: usize) -> Parameterizer {
+        let m = flat_irregular(nx, nx, 0, 3);
+        Parameterizer::new(
+            &RawMesh::from_triangles(m.positions, &m.triangles),
+            &Options::default(),
+        )
+        .unwrap()
+    }
+
+    /// Targets that `prepare` would refuse are refused by `check_targets` on a prepared
+    /// structure too, and good ones pass with the same warnings as `prepare` gives.
+    #[test]
+    fn check_targets_refuses_what_prepare_refuses() {
+        let p = parameterizer(20);
+        let opts = ConstraintOptions::default();
+        let good = |a: [f64; 2]| {
+            Constraints::from_points(vec![
+                PointConstraint::new(0, a),
+                PointConstraint::new(20, [1.0, 0.0]),
+                PointConstraint::new(21 * 20 + 10, [0.5, 1.0]),
+            ])
+        };
+        let prepared = p.prepare(&good([0.0, 0.0]), &opts).unwrap();
+        assert!(
+            prepared
+                .check_targets(&good([0.1, -0.1]))
+                .unwrap()
+                .is_empty()
+        );
+        // All three targets on one line (a drag onto the line of the other two).
+        let onto = good([1.5, -1.0]);
+        let from_check = prepared.check_targets(&onto).unwrap_err().to_string();
+        let from_prepare = p.prepare(&onto, &opts).unwrap_err().to_string();
+        assert_eq!(from_check, from_prepare);
+        assert!(
+            from_check.contains("the targets are (nearly) collinear"),
+            "{from_check}"
+        );
+        // Close to collinear: the same warning as prepare.
+        let thin = good([0.8, 0.6]);
+        let warned = prepared.check_targets(&thin).unwrap();
+        assert_eq!(warned, p.prepare(&thin, &opts).unwrap().warnings());
+        assert!(
+            warned.iter().any(|w| w.contains("close to collinear")),
+            "{warned:?}"
+        );
+        // Another structure is not checked against this one.
+        let mut other = good([0.0, 0.0]);
+        other.points.pop();
+        assert!(matches!(
+            prepared.check_targets(&other),
+            Err(ConstraintError::StructureChanged(_))
+        ));
+    }
+
+    #[test]
+    fn check_targets_refuses_two_pins_on_one_target_and_lines_without_support() {
+        let p = parameterizer(12);
+        let opts = ConstraintOptions::default();
+        let two = |b: [f64; 2]| {
+            Constraints::from_points(vec![
+                PointConstraint::new(0, [0.5, 0.5]),
+                PointConstraint::new(12, b),
+            ])
+        };
+        let prepared = p.prepare(&two([1.5, 0.5]), &opts).unwrap();
+        assert!(prepared.check_targets(&two([1.0, 1.0])).is_ok());
+        let msg = prepared
+            .check_targets(&two([0.5, 0.5]))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            msg.contains("same target") && msg.contains("collapse"),
+            "{msg}"
+        );
+        // 3 pins and a line: the line's offset moved so far that the asked-for affine map
+        // collapses the vertices onto a line is refused like prepare refuses it.
+        let with_line = |d: f64| Constraints {
+            lines: vec![LineConstraint::through(vec![1, 2, 3], [0.0, d], [1.0, d])],
+            ..Constraints::from_points(vec![
+                PointConstraint::new(0, [0.0, 0.0]),
+                PointConstraint::new(12, [1.0, 0.0]),
+                PointConstraint::new(13 * 12 + 6, [0.5, 1.0]),
+            ])
+        };
+        let prepared = p.prepare(&with_line(0.0), &opts).unwrap();
+        for d in [0.02, 5.0, -3.0] {
+            let got = prepared
+                .check_targets(&with_line(d))
+                .map_err(|e| e.to_string());
+            let want = p
+                .prepare(&with_line(d), &opts)
+                .map(|q| q.warnings().to_vec())
+                .map_err(|e| e.to_string());
+            assert_eq!(got, want, "offset {d}");
+        }
+    }
 }

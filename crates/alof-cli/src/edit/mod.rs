@@ -1,0 +1,137 @@
+//! `alof edit MESH`: an interactive editor in the browser. A local web server (127.0.0.1
+//! only) serves a page that shows the textured 3D model and the UV layout side by side; the
+//! user pins vertices, drags them (the map follows through the prepared basis solutions of
+//! `alof::constraints`), draws line constraints, and saves the OBJ and the constraints file
+//! to the paths given on the command line.
+//!
+//! * [`state`]: the session (charts built once, the prepared constraints, UVs, metrics);
+//! * [`api`]: the JSON API and the page, request → reply;
+//! * [`server`]: the HTTP side (loopback, header checks, bounded bodies);
+//! * [`metrics`]: the live L², L∞ and fold counts of each drag;
+//! * [`bench`]: `alof bench-edit`, the drag round trip measured over loopback.
+
+pub mod api;
+mod assets;
+pub mod bench;
+pub mod metrics;
+pub mod server;
+pub mod state;
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+
+use alof::constraints::{Constraints, DEFAULT_MU, Parameterizer, parse_constraints};
+use alof::refine::RefineMode;
+use alof::{Options, UvScale};
+
+use crate::BadInput;
+use crate::args::{EditArgs, RefineArg};
+use crate::flatten::{check_output_path, default_output};
+
+use state::{SavePaths, Session, StateError};
+
+/// The constraints file beside `obj`: `x.uv.obj` → `x.uv.constraints.json`.
+pub fn default_constraints_path(obj: &Path) -> PathBuf {
+    let name = obj
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let stem = match name.rsplit_once('.') {
+        Some((s, ext)) if ext.eq_ignore_ascii_case("obj") => s.to_string(),
+        _ => name.clone(),
+    };
+    obj.with_file_name(format!("{stem}.constraints.json"))
+}
+
+/// Library options of the editor: as `alof flatten`'s defaults, but UVs in surface units, so
+/// that pinning a vertex where it is does not rescale the map (constrained maps are in the
+/// free map's units, unconstrained ones would otherwise be fit into [0, 1]²).
+pub fn editor_options(refine: RefineArg, cut_nonmanifold: bool, skip_closed: bool) -> Options {
+    let mut options = Options::default().with_uv_scale(UvScale::Surface);
+    options.refine.mode = match refine {
+        RefineArg::Auto => RefineMode::Auto,
+        RefineArg::Off => RefineMode::Off,
+        RefineArg::Always => RefineMode::Always,
+    };
+    options.clean.cut_nonmanifold = cut_nonmanifold;
+    options.skip_closed = skip_closed;
+    options
+}
+
+/// Reads a constraints file for `--constraints`.
+fn load_constraints(path: &Path) -> Result<(Constraints, Option<f64>)> {
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        BadInput(format!(
+            "cannot read the constraints file {}: {e}",
+            path.display()
+        ))
+    })?;
+    let file = parse_constraints(&text)
+        .map_err(|e| BadInput(format!("constraints file {}: {e}", path.display())))?;
+    Ok((file.constraints, file.mu))
+}
+
+/// `alof edit`.
+pub fn run(args: &EditArgs) -> Result<()> {
+    let obj = args
+        .output
+        .clone()
+        .unwrap_or_else(|| default_output(&args.input));
+    let constraints_path = args
+        .save_constraints
+        .clone()
+        .unwrap_or_else(|| default_constraints_path(&obj));
+    check_output_path(&obj)?;
+    check_output_path(&constraints_path)?;
+    let (constraints, file_mu) = match &args.constraints {
+        Some(p) => load_constraints(p)?,
+        None => (Constraints::default(), None),
+    };
+    let mu = args.mu.or(file_mu).unwrap_or(DEFAULT_MU);
+    let start = Instant::now();
+    let raw = alof::io::read_path(&args.input)?;
+    let name = args.input.display().to_string();
+    let options = editor_options(args.refine, args.cut_nonmanifold, args.skip_closed);
+    let param = Parameterizer::new(&raw, &options).with_context(|| format!("flattening {name}"))?;
+    let paths = SavePaths {
+        obj,
+        constraints: constraints_path,
+    };
+    let mut session =
+        Session::new(&raw, &param, name.clone(), paths, constraints, mu).map_err(|e| match e {
+            StateError::Refused(m) => anyhow::Error::new(BadInput(format!("constraints: {m}"))),
+            StateError::Failed(m) => anyhow::anyhow!("constraints: {m}"),
+        })?;
+    let (server, port) = server::bind(args.port)?;
+    let clean = &param.clean_mesh().mesh;
+    let mut out = std::io::stdout().lock();
+    writeln!(
+        out,
+        "alof edit: {name}: {} vertices, {} triangles, {} chart{}, ready in {:.0} ms",
+        clean.n_vertices(),
+        clean.n_triangles(),
+        param.charts().count(),
+        if param.charts().count() == 1 { "" } else { "s" },
+        start.elapsed().as_secs_f64() * 1e3
+    )?;
+    writeln!(
+        out,
+        "  Save writes {} and {}",
+        session.paths().obj.display(),
+        session.paths().constraints.display()
+    )?;
+    for w in session.warnings() {
+        writeln!(out, "  warning: {w}")?;
+    }
+    writeln!(
+        out,
+        "  open http://127.0.0.1:{port}/ in a browser (only this machine can connect; Ctrl-C stops)"
+    )?;
+    out.flush()?;
+    drop(out);
+    server::serve(&server, port, &mut session, None, false);
+    Ok(())
+}
