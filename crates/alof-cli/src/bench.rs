@@ -42,6 +42,10 @@ struct CaseResult {
     /// Flipped triangles of the paper's map (before refinement), summed over charts.
     paper_flipped: usize,
     solves: usize,
+    /// Stored values of the Cholesky factors, summed over charts.
+    factor_nnz: usize,
+    /// The factors' orderings (`amd`, `nd`, `dense`; distinct ones joined by `+`).
+    ordering: String,
     error: Option<String>,
 }
 
@@ -128,6 +132,8 @@ pub fn run_case(args: &BenchCaseArgs) -> Result<()> {
             flipped: 0,
             paper_flipped: 0,
             solves: 0,
+            factor_nnz: 0,
+            ordering: String::new(),
             error: Some(error),
         }
     } else {
@@ -173,6 +179,8 @@ pub fn run_case(args: &BenchCaseArgs) -> Result<()> {
                 })
                 .sum(),
             solves: r.charts.iter().map(|c| c.eigen_solves).sum(),
+            factor_nnz: r.charts.iter().map(|c| c.factor_nnz).sum(),
+            ordering: orderings(&r.charts),
             error: None,
         }
     };
@@ -275,6 +283,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 flipped: 0,
                 paper_flipped: 0,
                 solves: 0,
+                factor_nnz: 0,
+                ordering: String::new(),
                 error: Some(msg),
             });
             continue;
@@ -316,13 +326,13 @@ fn markdown(results: &[CaseResult]) -> String {
     }
     let _ = writeln!(
         s,
-        " total ms | §3 only ms | peak MiB | solves | L² | L∞ | flipped | flipped by §3 | runs |"
+        " total ms | §3 only ms | peak MiB | solves | nnz(L) | ordering | L² | L∞ | flipped | flipped by §3 | runs |"
     );
     let _ = write!(s, "|---|--:|--:|--:|--:|");
     for _ in &stage_names {
         let _ = write!(s, "--:|");
     }
-    let _ = writeln!(s, "--:|--:|--:|--:|--:|--:|--:|--:|--:|");
+    let _ = writeln!(s, "--:|--:|--:|--:|--:|---|--:|--:|--:|--:|--:|");
     for r in results {
         if let Some(e) = &r.error {
             let _ = writeln!(
@@ -345,11 +355,13 @@ fn markdown(results: &[CaseResult]) -> String {
         }
         let _ = writeln!(
             s,
-            " {} | {} | {:.0} | {} | {:.4} | {:.3} | {} | {} | {} |",
+            " {} | {} | {:.0} | {} | {} | {} | {:.4} | {:.3} | {} | {} | {} |",
             fmt_ms(r.total_ms),
             fmt_ms(r.paper_ms),
             r.peak_mb,
             r.solves,
+            fmt_count(r.factor_nnz),
+            r.ordering,
             r.l2.unwrap_or(f64::NAN),
             r.linf.unwrap_or(f64::NAN),
             r.flipped,
@@ -365,6 +377,32 @@ fn markdown(results: &[CaseResult]) -> String {
         );
     }
     s
+}
+
+/// `nd`, `amd`, `dense`, or the distinct ones of several charts joined by `+`.
+fn orderings(charts: &[alof::pipeline::ChartReport]) -> String {
+    let mut names: Vec<&str> = charts
+        .iter()
+        .map(|c| match c.factor_ordering {
+            Some(alof::align::factor::OrderingKind::Amd) => "amd",
+            Some(alof::align::factor::OrderingKind::NestedDissection) => "nd",
+            None => "dense",
+        })
+        .collect();
+    names.sort_unstable();
+    names.dedup();
+    names.join("+")
+}
+
+/// 1234 → `1234`, 12_345_678 → `12.3M`.
+fn fmt_count(n: usize) -> String {
+    if n >= 1_000_000 {
+        format!("{:.1}M", n as f64 / 1e6)
+    } else if n >= 10_000 {
+        format!("{:.0}k", n as f64 / 1e3)
+    } else {
+        n.to_string()
+    }
 }
 
 fn fmt_ms(v: f64) -> String {

@@ -185,6 +185,8 @@ pub struct ChartReport {
     pub eigen_method: EigenMethod,
     /// Stored values of the Cholesky factor.
     pub factor_nnz: usize,
+    /// The factor's fill-reducing ordering (`None` for the dense path).
+    pub factor_ordering: Option<crate::align::factor::OrderingKind>,
     /// Surface area of the chart (input length²).
     pub surface_area: f64,
     /// Mean diagonal of B, the scale the eigenvalues compare to.
@@ -348,7 +350,7 @@ fn flatten_chart_impl(
     let nnz_b = b.val().len();
     let mean_diag_b = crate::align::factor::mean_diagonal(&b);
     let start = best_fit_plane_coordinates(&mesh.positions);
-    let spectrum = smallest_nonconstant(&mut b, &start, &options.eigen)?;
+    let spectrum = smallest_nonconstant(&mut b, &start, Some(&mesh.positions), &options.eigen)?;
     let b = keep_b.then_some(b);
     t.symbolic = spectrum.time_symbolic;
     t.numeric = spectrum.time_numeric;
@@ -407,6 +409,7 @@ fn flatten_chart_impl(
         eigen_solves: spectrum.solves,
         eigen_method: spectrum.method,
         factor_nnz: spectrum.factor_nnz,
+        factor_ordering: spectrum.ordering,
         surface_area: (0..mesh.n_triangles())
             .map(|t| triangle_area_3d(mesh.corners(t)))
             .sum(),

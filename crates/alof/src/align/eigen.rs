@@ -30,7 +30,9 @@ use faer::{Mat, Par, Side};
 
 use crate::Error;
 use crate::align::assemble::symmetric_matvec;
-use crate::align::factor::{Factor, Symbolic, diagonal_positions, mean_diagonal};
+use crate::align::factor::{
+    Factor, FillOrdering, OrderingKind, Symbolic, diagonal_positions, mean_diagonal,
+};
 
 /// Options of the eigen solve, every field with its default.
 #[derive(Clone, Debug, PartialEq)]
@@ -98,6 +100,8 @@ pub struct Spectrum {
     pub shift: f64,
     /// Stored values of the Cholesky factor (0 for the dense path).
     pub factor_nnz: usize,
+    /// The factor's fill-reducing ordering (`None` for the dense path).
+    pub ordering: Option<OrderingKind>,
     /// Time of the symbolic analysis.
     pub time_symbolic: Duration,
     /// Time of the numeric factorization.
@@ -161,6 +165,9 @@ fn unit(mut v: Vec<f64>) -> Vec<f64> {
 /// Computes the eigenvectors of the 2nd and 3rd smallest eigenvalues of B (the smallest, 0, is
 /// the constant vector and is deflated). `b` must be symmetric PSD with B𝟏 = 0, N ≥ 3.
 ///
+/// `points`, the vertices' 3D positions, let the factorization's ordering be chosen between
+/// AMD and nested dissection ([`FillOrdering::Best`]); without them it is AMD.
+///
 /// `start` optionally gives the start block (at least one vector of length N; the block is
 /// filled up with seeded random vectors): a good guess, like the mesh's coordinates in its best-fit
 /// plane, saves Krylov steps. `b` is shifted in place by δ for the factorization and its diagonal
@@ -168,6 +175,7 @@ fn unit(mut v: Vec<f64>) -> Vec<f64> {
 pub fn smallest_nonconstant(
     b: &mut SparseColMat<u32, f64>,
     start: &[Vec<f64>],
+    points: Option<&[[f64; 3]]>,
     options: &EigenOptions,
 ) -> Result<Spectrum, Error> {
     let n = b.ncols();
@@ -194,7 +202,7 @@ pub fn smallest_nonconstant(
     for &k in &diagonal {
         b.val_mut()[k] += delta;
     }
-    let result = lanczos(b, delta, start, options);
+    let result = lanczos(b, delta, start, points, options);
     for (&k, &x) in diagonal.iter().zip(&saved) {
         b.val_mut()[k] = x;
     }
@@ -217,12 +225,14 @@ fn lanczos(
     shifted: &SparseColMat<u32, f64>,
     delta: f64,
     start: &[Vec<f64>],
+    points: Option<&[[f64; 3]]>,
     options: &EigenOptions,
 ) -> Result<Spectrum, Error> {
     let n = shifted.ncols();
     let p = options.block_size.max(2);
     let t0 = Instant::now();
-    let symbolic = Symbolic::analyze(shifted)?;
+    let ordering = points.map_or(FillOrdering::Amd, FillOrdering::Best);
+    let symbolic = Symbolic::analyze_with(shifted, ordering)?;
     let t1 = Instant::now();
     let factor = Factor::new(&symbolic, shifted, factor_parallelism(n, options))?;
     let t2 = Instant::now();
@@ -310,6 +320,7 @@ fn lanczos(
                 method: EigenMethod::ShiftInvertLanczos,
                 shift: delta,
                 factor_nnz: symbolic.factor_nnz(),
+                ordering: Some(symbolic.ordering()),
                 time_symbolic: t1 - t0,
                 time_numeric: t2 - t1,
                 time_iterate: t3 - t2,
@@ -422,6 +433,7 @@ fn dense(b: &SparseColMat<u32, f64>) -> Result<Spectrum, Error> {
         method: EigenMethod::Dense,
         shift: 0.0,
         factor_nnz: 0,
+        ordering: None,
         time_symbolic: Duration::ZERO,
         time_numeric: Duration::ZERO,
         time_iterate: t0.elapsed(),
@@ -465,7 +477,7 @@ mod tests {
             dense_below: 0,
             ..EigenOptions::default()
         };
-        let sparse = smallest_nonconstant(&mut b, &[], &options).unwrap();
+        let sparse = smallest_nonconstant(&mut b, &[], None, &options).unwrap();
         assert_eq!(sparse.method, EigenMethod::ShiftInvertLanczos);
         for k in 0..2 {
             let rel = (sparse.eigenvalues[k] - dense.eigenvalues[k]).abs() / dense.eigenvalues[k];
@@ -501,7 +513,7 @@ mod tests {
             dense_below: 0,
             ..EigenOptions::default()
         };
-        let s = smallest_nonconstant(&mut b, &[], &options).unwrap();
+        let s = smallest_nonconstant(&mut b, &[], None, &options).unwrap();
         let scale = mean_diagonal(&b);
         assert!(
             s.eigenvalues[1].abs() < 1e-10 * scale,
@@ -533,8 +545,8 @@ mod tests {
             dense_below: 0,
             ..EigenOptions::default()
         };
-        let a = smallest_nonconstant(&mut b, &[], &options).unwrap();
-        let again = smallest_nonconstant(&mut b, &[], &options).unwrap();
+        let a = smallest_nonconstant(&mut b, &[], None, &options).unwrap();
+        let again = smallest_nonconstant(&mut b, &[], None, &options).unwrap();
         assert_eq!(a.vectors, again.vectors);
         let strict = EigenOptions {
             dense_below: 0,
@@ -543,7 +555,7 @@ mod tests {
             ..options
         };
         assert!(matches!(
-            smallest_nonconstant(&mut b, &[], &strict),
+            smallest_nonconstant(&mut b, &[], None, &strict),
             Err(Error::EigenNotConverged { .. })
         ));
     }

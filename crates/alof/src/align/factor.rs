@@ -1,4 +1,5 @@
-//! Sparse Cholesky factorization of B + δI (faer's supernodal LLᵀ with AMD ordering).
+//! Sparse Cholesky factorization of B + δI (faer's supernodal LLᵀ; AMD or nested-dissection
+//! ordering, see [`FillOrdering`]).
 //!
 //! The symbolic analysis (ordering, elimination tree, supernodes) depends only on the sparsity
 //! pattern and is kept apart from the numeric factor, so that a changed matrix with the same
@@ -8,38 +9,160 @@ use std::sync::Arc;
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::perm::PermRef;
 use faer::sparse::SparseColMat;
 use faer::sparse::linalg::cholesky::{
-    LltRef, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
+    LltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering, factorize_symbolic_cholesky,
 };
 use faer::{Conj, MatMut, Par, Side};
 
 use crate::Error;
+use crate::align::ordering::nested_dissection;
+
+/// The fill-reducing ordering of a symbolic analysis.
+#[derive(Clone, Copy, Debug)]
+pub enum FillOrdering<'a> {
+    /// faer's approximate minimum degree ordering (needs only the pattern).
+    Amd,
+    /// Geometric nested dissection ([`nested_dissection`]) on one 3D point per column.
+    NestedDissection(&'a [[f64; 3]]),
+    /// Below [`BEST_OF_BOTH_FROM`] columns AMD; from there both AMD and nested dissection,
+    /// analysed concurrently, and the one whose factorization needs fewer flops
+    /// ([`Symbolic::factor_flops`]) is kept. Neither wins everywhere: on the 1M-vertex
+    /// procedural disk nested dissection halves the flops (1.76e11 against 3.48e11), on the
+    /// curved shared meshes AMD needs 1.4× (bun_zipper.ply) to 3.6× (turbineblade.ply) fewer.
+    Best(&'a [[f64; 3]]),
+}
+
+/// Size from which [`FillOrdering::Best`] tries nested dissection as well as AMD. Below it
+/// AMD won on every mesh we measured (all shared meshes up to 100k vertices are curved).
+pub const BEST_OF_BOTH_FROM: usize = 50_000;
+
+/// Which ordering a [`Symbolic`] analysis used.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OrderingKind {
+    /// Approximate minimum degree.
+    Amd,
+    /// Geometric nested dissection.
+    NestedDissection,
+}
+
+impl OrderingKind {
+    /// Short name for reports: `amd` or `nested-dissection`.
+    pub fn name(self) -> &'static str {
+        match self {
+            OrderingKind::Amd => "amd",
+            OrderingKind::NestedDissection => "nested-dissection",
+        }
+    }
+}
 
 /// The symbolic analysis of a sparsity pattern, shareable between factorizations.
 #[derive(Clone, Debug)]
 pub struct Symbolic {
     inner: Arc<SymbolicCholesky<u32>>,
+    kind: OrderingKind,
 }
 
 impl Symbolic {
-    /// Analyses the pattern of `a` (its lower triangle is used).
+    /// Analyses the pattern of `a` (its lower triangle is used) with faer's AMD ordering.
     pub fn analyze(a: &SparseColMat<u32, f64>) -> Result<Symbolic, Error> {
-        let inner = factorize_symbolic_cholesky(
-            a.symbolic(),
-            Side::Lower,
-            SymmetricOrdering::Amd,
-            Default::default(),
-        )
-        .map_err(|e| Error::Numerical(format!("symbolic Cholesky analysis failed: {e:?}")))?;
+        Self::analyze_with(a, FillOrdering::Amd)
+    }
+
+    /// Analyses the pattern of `a` (its lower triangle is used) with the given ordering.
+    pub fn analyze_with(
+        a: &SparseColMat<u32, f64>,
+        ordering: FillOrdering<'_>,
+    ) -> Result<Symbolic, Error> {
+        let points = match ordering {
+            FillOrdering::Amd => None,
+            FillOrdering::NestedDissection(points) | FillOrdering::Best(points) => {
+                if points.len() != a.ncols() {
+                    return Err(Error::Numerical(format!(
+                        "nested dissection needs one point per column: {} points, {} columns",
+                        points.len(),
+                        a.ncols()
+                    )));
+                }
+                Some(points)
+            }
+        };
+        match (ordering, points) {
+            (FillOrdering::NestedDissection(_), Some(points)) => {
+                let perm = nested_dissection(a, points);
+                let ord = SymmetricOrdering::Custom(PermRef::new_checked(
+                    &perm.forward,
+                    &perm.inverse,
+                    a.ncols(),
+                ));
+                Self::analyze_ordered(a, ord, OrderingKind::NestedDissection)
+            }
+            (FillOrdering::Best(_), Some(points)) if a.ncols() >= BEST_OF_BOTH_FROM => {
+                let (amd, nd) = rayon::join(
+                    || Self::analyze_with(a, FillOrdering::Amd),
+                    || Self::analyze_with(a, FillOrdering::NestedDissection(points)),
+                );
+                match (amd, nd) {
+                    (Ok(amd), Ok(nd)) => Ok(if nd.factor_flops() < amd.factor_flops() {
+                        nd
+                    } else {
+                        amd
+                    }),
+                    (Ok(one), Err(_)) | (Err(_), Ok(one)) => Ok(one),
+                    (Err(e), Err(_)) => Err(e),
+                }
+            }
+            _ => Self::analyze_ordered(a, SymmetricOrdering::Amd, OrderingKind::Amd),
+        }
+    }
+
+    fn analyze_ordered(
+        a: &SparseColMat<u32, f64>,
+        ord: SymmetricOrdering<'_, u32>,
+        kind: OrderingKind,
+    ) -> Result<Symbolic, Error> {
+        let inner = factorize_symbolic_cholesky(a.symbolic(), Side::Lower, ord, Default::default())
+            .map_err(|e| Error::Numerical(format!("symbolic Cholesky analysis failed: {e:?}")))?;
         Ok(Symbolic {
             inner: Arc::new(inner),
+            kind,
         })
+    }
+
+    /// The ordering this analysis used.
+    pub fn ordering(&self) -> OrderingKind {
+        self.kind
     }
 
     /// Number of stored values of the factor L (its fill).
     pub fn factor_nnz(&self) -> usize {
         self.inner.len_val()
+    }
+
+    /// Multiply-adds of the numeric factorization, Σ_j c_j² over the columns of L with c_j
+    /// stored entries each (supernodes count their dense diagonal blocks in full): the cost
+    /// model by which orderings are compared, independent of the machine's load.
+    pub fn factor_flops(&self) -> f64 {
+        match self.inner.raw() {
+            SymbolicCholeskyRaw::Supernodal(s) => {
+                let rows = s.col_ptr_for_row_idx();
+                let (begin, end) = (s.supernode_begin(), s.supernode_end());
+                (0..s.n_supernodes())
+                    .map(|k| {
+                        let w = (end[k] - begin[k]) as f64;
+                        let r = (rows[k + 1] - rows[k]) as f64;
+                        // Σ_{j=1..w} (j + r)².
+                        w * (w + 1.0) * (2.0 * w + 1.0) / 6.0 + r * w * (w + 1.0) + r * r * w
+                    })
+                    .sum()
+            }
+            SymbolicCholeskyRaw::Simplicial(s) => s
+                .col_ptr()
+                .windows(2)
+                .map(|c| ((c[1] - c[0]) as f64).powi(2))
+                .sum(),
+        }
     }
 }
 

@@ -3,6 +3,7 @@
 //! - [`patch`]: each vertex's patch, its local matrix ω_i W_i W_iᵀ (Eqs. 3–4, 8).
 //! - [`assemble`]: B = Σ_i ω_i S_i W_i W_iᵀ S_iᵀ in CSC form (Eq. 8).
 //! - [`factor`]: sparse Cholesky of B + δI, symbolic analysis kept apart for reuse.
+//! - [`ordering`]: geometric nested dissection, the fill-reducing ordering of B's factor.
 //! - [`eigen`]: the eigenvectors of λ₂ and λ₃ (Eqs. 5–7), constant deflated.
 //! - [`aspect`]: the global 2×2 correction of the result's aspect (not in the paper).
 
@@ -10,4 +11,5 @@ pub mod aspect;
 pub mod assemble;
 pub mod eigen;
 pub mod factor;
+pub mod ordering;
 pub mod patch;

@@ -8,7 +8,7 @@ use faer::Par;
 use faer::sparse::SparseColMat;
 
 use crate::Error;
-use crate::align::factor::{Symbolic, mean_diagonal};
+use crate::align::factor::{FillOrdering, Symbolic, mean_diagonal};
 use crate::mesh::TriMesh;
 use crate::pipeline::{ChartReport, FreeChart, Options, Timings, flatten_chart_with_b};
 
@@ -109,7 +109,7 @@ impl ChartSystem {
         if let Some(s) = self.symbolic.get() {
             return Ok(s);
         }
-        let s = Symbolic::analyze(&self.b)?;
+        let s = Symbolic::analyze_with(&self.b, FillOrdering::Best(&self.mesh.positions))?;
         Ok(self.symbolic.get_or_init(|| s))
     }
 }
