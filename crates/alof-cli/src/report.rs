@@ -81,6 +81,9 @@ impl From<&RefineReport> for RefineJson {
                 RefinePath::Off => "off (paper map)",
                 RefinePath::RefinedFromPaper => "refined from the paper map",
                 RefinePath::RefinedFromTutte => "paper map folded: refined from a Tutte start",
+                RefinePath::RefinedFromUntangled => {
+                    "paper map folded, Tutte start degenerate: untangled, then refined"
+                }
                 RefinePath::PaperKept => "paper map kept (refinement was not better)",
                 RefinePath::Failed => "refinement failed: paper map kept",
                 RefinePath::NearIsometric => "paper map kept: already near-isometric (L² ≤ 1.001)",

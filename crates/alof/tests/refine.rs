@@ -135,3 +135,64 @@ proptest! {
         }
     }
 }
+
+/// A tube of radius 1 and length `length` around the z axis, welded around: an annulus whose
+/// uniform Tutte embedding shrinks the far end by about e^(−2π·length/circumference) per unit.
+fn tube(n_around: usize, n_along: usize, length: f64) -> TriMesh {
+    let mut positions = Vec::new();
+    for k in 0..=n_along {
+        for j in 0..n_around {
+            let a = std::f64::consts::TAU * j as f64 / n_around as f64;
+            positions.push([a.cos(), a.sin(), length * k as f64 / n_along as f64]);
+        }
+    }
+    let id = |k: usize, j: usize| (k * n_around + j % n_around) as u32;
+    let mut triangles = Vec::new();
+    for k in 0..n_along {
+        for j in 0..n_around {
+            triangles.push([id(k, j), id(k, j + 1), id(k + 1, j + 1)]);
+            triangles.push([id(k, j), id(k + 1, j + 1), id(k + 1, j)]);
+        }
+    }
+    TriMesh {
+        positions,
+        triangles,
+    }
+}
+
+#[test]
+fn a_folded_long_tube_is_untangled_where_the_tutte_start_underflows() {
+    let mesh = tube(24, 120, 40.0);
+    let loops = Topology::build(&mesh).unwrap().boundary_loops().to_vec();
+    assert_eq!(loops.len(), 2);
+    // A folded start: the rings stacked concentrically, each a little wider than the last,
+    // and the far half of the tube mirrored, so that the map folds over along the middle ring.
+    let mut uv: Vec<[f64; 2]> = mesh
+        .positions
+        .iter()
+        .map(|p| {
+            let s = 1.0 + 0.1 * p[2];
+            let mirror = if p[2] > 20.0 { -1.0 } else { 1.0 };
+            [mirror * p[0] * s, p[1] * s]
+        })
+        .collect();
+    let report = refine_chart(
+        &mesh.positions,
+        &mesh.triangles,
+        &loops,
+        &mut uv,
+        &RefineOptions::default(),
+    )
+    .unwrap();
+    assert!(
+        (2000..4000).contains(&report.before.flipped),
+        "{}",
+        report.before.flipped
+    );
+    // The Tutte start of a tube 40/2π ≈ 6.4 circumferences long underflows (zero-area
+    // triangles after refinement), so the untangler must have run.
+    assert_eq!(report.path, RefinePath::RefinedFromUntangled, "{report:?}");
+    let after = distortion(&mesh.positions, &mesh.triangles, &uv, &mesh.triangles);
+    assert_eq!((after.flipped, after.zero_area), (0, 0));
+    assert!(signed_areas(&mesh.triangles, &uv).iter().all(|&a| a > 0.0));
+}

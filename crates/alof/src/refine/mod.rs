@@ -7,18 +7,26 @@
 //!    [`tutte`] (guaranteed fold-free), scaled to the surface area;
 //! 2. [`slim::minimize`] lowers the symmetric Dirichlet (or ARAP) energy with the boundary free
 //!    and the holes open, never inverting a triangle;
-//! 3. `Auto` skips all this where the paper's map is fold-free and already within 0.1% of an
-//!    isometry (L² ≤ [`RefineOptions::skip_below_l2`]), and keeps the refined map where it is fold-free and, when it started from the paper's
-//!    map, no worse in L², L∞ and flips than that map; otherwise the paper's map is kept.
-//!    `Always` takes the refined map whatever the figures say.
+//! 3. where the Tutte start is numerically degenerate (a long tube or a nearly closed surface
+//!    shrinks exponentially under a uniform Tutte map, below double precision, and the result
+//!    keeps zero-area triangles), the paper's folded map is untangled in place instead
+//!    ([`untangle`], Garanzha et al. 2021) and then refined as in 2;
+//! 4. `Auto` skips all this where the paper's map is fold-free and already within 0.1% of an
+//!    isometry (L² ≤ [`RefineOptions::skip_below_l2`]), and keeps the refined map where it is
+//!    fold-free and, when it started from the paper's map, no worse in L², L∞ and flips than
+//!    that map; otherwise the paper's map is kept. `Always` takes the refined map whatever the
+//!    figures say.
 //!
-//! What is not done: untangling a folded map in place (Garanzha et al. 2021) — folded maps use
-//! the Tutte start instead; prevention of global overlaps (boundary self-intersections) while
-//! refining — they are not excluded, and are counted by the overlap check of the metrics.
+//! The Tutte start comes first because it is cheap and, where it works, gave the lower L²
+//! (camelhead.off: 1.3951 from Tutte in 3.2 s against 1.6007 untangled in 37 s; face.obj:
+//! 1.0868 against 1.0864, a tie). What is not done: prevention of global overlaps (boundary
+//! self-intersections) while refining — they are not excluded, and are counted by the overlap
+//! check of the metrics.
 
 pub mod energy;
 pub mod slim;
 pub mod tutte;
+pub mod untangle;
 
 pub use energy::Energy;
 
@@ -79,6 +87,9 @@ pub enum RefinePath {
     RefinedFromPaper,
     /// The paper's map folded: refined from the Tutte embedding.
     RefinedFromTutte,
+    /// The paper's map folded and the Tutte start was numerically degenerate: the paper's map
+    /// was untangled in place ([`untangle`]), then refined.
+    RefinedFromUntangled,
     /// Refined, but the result was worse than the paper's fold-free map, which was kept.
     PaperKept,
     /// The refinement failed (see [`RefineReport::failure`]); the paper's map was kept.
@@ -146,51 +157,116 @@ fn refine_into(
         report.path = RefinePath::NearIsometric;
         return Ok(());
     }
-    let mut candidate = if paper_valid {
-        uv.clone()
-    } else {
-        let mut t = tutte::tutte_embedding(positions, triangles, loops)?;
-        normalize(positions, triangles, &mut t, false);
-        t
-    };
+    if paper_valid {
+        let mut candidate = uv.clone();
+        let after =
+            minimize_and_score(positions, triangles, &mut candidate, options, true, report)?;
+        if !valid(&after) {
+            // The line search never inverts a triangle; only rounding can get here.
+            return Err(Error::Numerical(format!(
+                "the map refined from the fold-free paper map has {} flipped and {} zero-area \
+                 triangles",
+                after.flipped, after.zero_area
+            )));
+        }
+        let not_worse = after.l2 <= report.before.l2 * (1.0 + 1e-12)
+            && after.linf <= report.before.linf * (1.0 + 1e-12);
+        report.path = match options.mode {
+            RefineMode::Always => RefinePath::RefinedFromPaper,
+            _ if not_worse => RefinePath::RefinedFromPaper,
+            _ => RefinePath::PaperKept,
+        };
+        if report.path != RefinePath::PaperKept {
+            *uv = candidate;
+        }
+        return Ok(());
+    }
+    // The paper's map folds. First the Tutte start: guaranteed injective in exact arithmetic,
+    // and cheap.
+    let mut candidate = tutte::tutte_embedding(positions, triangles, loops)?;
+    normalize(positions, triangles, &mut candidate, false);
+    let tutte_failure =
+        match minimize_and_score(positions, triangles, &mut candidate, options, false, report) {
+            Ok(after) if valid(&after) => {
+                report.path = RefinePath::RefinedFromTutte;
+                *uv = candidate;
+                return Ok(());
+            }
+            // A uniform Tutte embedding of a long tube (a limb) or of a nearly closed surface
+            // shrinks it exponentially, below double precision.
+            Ok(after) => format!(
+                "the map refined from the Tutte start has {} flipped and {} zero-area triangles \
+                 (the Tutte start is numerically degenerate on this mesh)",
+                after.flipped, after.zero_area
+            ),
+            Err(e) => format!("the refinement from the Tutte start failed: {e}"),
+        };
+    // Untangle the paper's map instead.
+    let mut candidate = uv.clone();
+    let frames = energy::Frames::new(positions, triangles);
+    let outcome = untangle::untangle(
+        &frames,
+        triangles,
+        &mut candidate,
+        &untangle::UntangleOptions::default(),
+    );
+    if outcome.inverted > 0 {
+        return Err(Error::Numerical(format!(
+            "{tutte_failure}; untangling the paper's map left {} of {} triangles inverted after \
+             {} ε steps and {} L-BFGS iterations",
+            outcome.inverted,
+            triangles.len(),
+            outcome.outer,
+            outcome.inner
+        )));
+    }
+    normalize(positions, triangles, &mut candidate, false);
+    let after = minimize_and_score(positions, triangles, &mut candidate, options, false, report)?;
+    if !valid(&after) {
+        return Err(Error::Numerical(format!(
+            "{tutte_failure}; the untangled map ({} ε steps, {} L-BFGS iterations) refined to \
+             {} flipped and {} zero-area triangles",
+            outcome.outer, outcome.inner, after.flipped, after.zero_area
+        )));
+    }
+    report.path = RefinePath::RefinedFromUntangled;
+    *uv = candidate;
+    Ok(())
+}
+
+/// No flipped and no zero-area triangle.
+fn valid(d: &Distortion) -> bool {
+    d.flipped == 0 && d.zero_area == 0
+}
+
+/// Runs the refinement on `candidate` (in place, then normalised), records iterations and
+/// energies in `report`, and returns the distortion of the result. `from_paper`: the start is
+/// the fold-free paper map (the chosen energy, lagged refresh); otherwise a fold-free start of
+/// ours (symmetric Dirichlet, refreshed every iteration).
+fn minimize_and_score(
+    positions: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    candidate: &mut [[f64; 2]],
+    options: &RefineOptions,
+    from_paper: bool,
+    report: &mut RefineReport,
+) -> Result<Distortion, Error> {
     let slim_options = slim::SlimOptions {
         // ARAP is no barrier: from a Tutte start only the line search holds it off inversion,
         // and it stalls near-collapsed (face.obj: L² 18,620 after 8 iterations). The folded case
         // therefore always uses the symmetric Dirichlet energy.
-        energy: if paper_valid {
+        energy: if from_paper {
             options.energy
         } else {
             Energy::SymmetricDirichlet
         },
         max_iterations: options.max_iterations,
         tolerance: options.tolerance,
-        refresh_every: if paper_valid { 3 } else { 1 },
+        refresh_every: if from_paper { 3 } else { 1 },
     };
-    let outcome = slim::minimize(positions, triangles, &mut candidate, &slim_options)?;
-    normalize(positions, triangles, &mut candidate, false);
-    let after = distortion(positions, triangles, &candidate, triangles);
+    let outcome = slim::minimize(positions, triangles, candidate, &slim_options)?;
+    normalize(positions, triangles, candidate, false);
     report.iterations = outcome.iterations;
     report.energy_history = outcome.energy_history;
-    let valid = after.flipped == 0 && after.zero_area == 0;
-    if !valid {
-        // Only possible from the Tutte start: a uniform Tutte embedding of a long tube (a limb)
-        // shrinks it exponentially, below double precision. The paper's map is kept.
-        return Err(Error::Numerical(format!(
-            "the refined map still has {} flipped and {} zero-area triangles (the Tutte start \
-             is numerically degenerate on this mesh)",
-            after.flipped, after.zero_area
-        )));
-    }
-    let not_worse = after.l2 <= report.before.l2 * (1.0 + 1e-12)
-        && after.linf <= report.before.linf * (1.0 + 1e-12);
-    report.path = match (paper_valid, options.mode) {
-        (false, _) => RefinePath::RefinedFromTutte,
-        (true, RefineMode::Always) => RefinePath::RefinedFromPaper,
-        (true, _) if not_worse => RefinePath::RefinedFromPaper,
-        (true, _) => RefinePath::PaperKept,
-    };
-    if report.path != RefinePath::PaperKept {
-        *uv = candidate;
-    }
-    Ok(())
+    Ok(distortion(positions, triangles, candidate, triangles))
 }
