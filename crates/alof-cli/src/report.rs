@@ -81,6 +81,9 @@ impl From<&RefineReport> for RefineJson {
                 RefinePath::Off => "off (paper map)",
                 RefinePath::RefinedFromPaper => "refined from the paper map",
                 RefinePath::RefinedFromTutte => "paper map folded: refined from a Tutte start",
+                RefinePath::RefinedFromUntangled => {
+                    "paper map folded, Tutte start degenerate: untangled, then refined"
+                }
                 RefinePath::PaperKept => "paper map kept (refinement was not better)",
                 RefinePath::Failed => "refinement failed: paper map kept",
                 RefinePath::NearIsometric => "paper map kept: already near-isometric (L² ≤ 1.001)",
@@ -110,6 +113,7 @@ pub struct ChartJson {
     eigen_steps: usize,
     eigen_solves: usize,
     factor_nnz: usize,
+    factor_ordering: Option<&'static str>,
     aspect_correction: Option<[[f64; 2]; 2]>,
     reflected: bool,
     distortion_raw: DistortionJson,
@@ -136,6 +140,7 @@ impl From<&ChartReport> for ChartJson {
             eigen_steps: c.eigen_steps,
             eigen_solves: c.eigen_solves,
             factor_nnz: c.factor_nnz,
+            factor_ordering: c.factor_ordering.map(|o| o.name()),
             aspect_correction: c.normalization.aspect,
             reflected: c.normalization.reflected,
             distortion_raw: (&c.distortion_raw).into(),
