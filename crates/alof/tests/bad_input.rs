@@ -338,12 +338,14 @@ fn the_default_eigen_solve_converges_on_nasty_sheets() {
 
 /// The dense eigen path on a matrix B scaled by 1e-60 (a mesh at 1e-30), called directly
 /// (the pipeline scales every chart to unit size first, so it no longer meets such a B).
-/// `align::eigen::dense` shifts the constant vector out of the way with
-/// `alpha = 2.0 * alpha + 1.0`: the absolute `+ 1.0` swamps a B of size 1e-60, and the two
-/// eigenvectors come out as noise. The fix belongs in `align/eigen.rs` (`dense`): make the
-/// shift relative, e.g. `alpha = 2.0 * alpha` with a fallback of 1.0 only where `alpha == 0`.
+/// `align::eigen::dense` now shifts the constant vector by a multiple of B's own largest
+/// column sum (it was `2α + 1`, which swamps a B of size 1e-60), but λ₂ still comes out 4.7e4
+/// times too large: B itself is not assembled scale-free at 1e-30 (suspect: the patch
+/// matrices of `align::patch`, whose local least-squares mixes the constant row with
+/// coordinates of size 1e-30). The pipeline scales every chart to unit size, so no caller
+/// meets this.
 #[test]
-#[ignore = "needs fix in align: eigen::dense adds an absolute 1.0 to its shift α"]
+#[ignore = "needs a scale-free patch matrix in align::patch; the pipeline rescales charts"]
 fn dense_eigen_solve_is_scale_invariant_without_the_pipeline_rescaling() {
     use alof::align::assemble::assemble;
     use alof::align::eigen::{EigenOptions, smallest_nonconstant};
@@ -357,7 +359,7 @@ fn dense_eigen_solve_is_scale_invariant_without_the_pipeline_rescaling() {
         let topo = Topology::build(&mesh).unwrap();
         let patches = Patches::build(&mesh, &topo);
         let mut b = assemble(&patches, &topo);
-        smallest_nonconstant(&mut b, &[], &EigenOptions::default()).unwrap()
+        smallest_nonconstant(&mut b, &[], None, &EigenOptions::default()).unwrap()
     };
     let (unit, tiny) = (spectrum(1.0), spectrum(1e-30));
     // The same eigenvalues up to the factor 1e-60, and the same 2D eigenspace: each unit

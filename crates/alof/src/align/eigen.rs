@@ -401,7 +401,9 @@ fn dense(b: &SparseColMat<u32, f64>) -> Result<Spectrum, Error> {
     for j in 0..n {
         alpha = alpha.max(a.col(j).iter().map(|x| x.abs()).sum());
     }
-    let alpha = 2.0 * alpha + 1.0;
+    // Relative to B's own scale (an absolute +1 would swamp a B of size 1e-60); 1 only for
+    // B = 0.
+    let alpha = if alpha > 0.0 { 2.0 * alpha } else { 1.0 };
     for i in 0..n {
         for j in 0..n {
             a[(i, j)] += alpha / n as f64;
