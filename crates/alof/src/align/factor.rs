@@ -263,3 +263,51 @@ pub fn mean_diagonal(a: &SparseColMat<u32, f64>) -> f64 {
     }
     sum / n as f64
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::sparse::Triplet;
+
+    /// The lower triangle of the tridiagonal matrix with `diag` on the diagonal and −1 beside it.
+    fn tridiagonal(n: usize, diag: f64) -> SparseColMat<u32, f64> {
+        let mut t = Vec::new();
+        for i in 0..n {
+            t.push(Triplet::new(i as u32, i as u32, diag));
+            if i + 1 < n {
+                t.push(Triplet::new(i as u32 + 1, i as u32, -1.0));
+            }
+        }
+        SparseColMat::try_new_from_triplets(n, n, &t).unwrap()
+    }
+
+    #[test]
+    fn an_indefinite_matrix_is_a_numerical_error_not_garbage() {
+        // diag 1 with −1 off the diagonal: eigenvalues 1 − 2cos(kπ/(n+1)) < 0 for small k.
+        let a = tridiagonal(50, 1.0);
+        let s = Symbolic::analyze(&a).unwrap();
+        let err = Factor::new(&s, &a, Par::Seq).unwrap_err();
+        assert!(matches!(err, Error::Numerical(_)), "{err:?}");
+        assert!(err.to_string().contains("not positive definite"), "{err}");
+        // NaN in the matrix: an error too.
+        let mut b = tridiagonal(50, 3.0);
+        b.val_mut()[7] = f64::NAN;
+        assert!(Factor::new(&s, &b, Par::Seq).is_err());
+    }
+
+    #[test]
+    fn a_positive_definite_matrix_solves_to_rounding() {
+        let a = tridiagonal(200, 2.5);
+        let s = Symbolic::analyze(&a).unwrap();
+        let f = Factor::new(&s, &a, Par::Seq).unwrap();
+        let x: Vec<f64> = (0..200).map(|i| (i as f64 * 0.37).sin()).collect();
+        let mut rhs = faer::Mat::<f64>::from_fn(200, 1, |i, _| {
+            2.5 * x[i] - if i > 0 { x[i - 1] } else { 0.0 } - if i < 199 { x[i + 1] } else { 0.0 }
+        });
+        f.solve_in_place(rhs.as_mut());
+        let err = (0..200)
+            .map(|i| (rhs[(i, 0)] - x[i]).abs())
+            .fold(0.0, f64::max);
+        assert!(err < 1e-12, "{err:e}");
+    }
+}
