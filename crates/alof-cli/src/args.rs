@@ -155,7 +155,7 @@ pub struct BenchArgs {
     #[arg(long, value_name = "DIR")]
     pub meshes: Option<PathBuf>,
     /// Vertex counts of procedural bumpy disks with holes, comma-separated (when neither this
-    /// nor --meshes is given: 2000,10000,100000,1000000).
+    /// nor --meshes is given: 2000,10000,100000,1000000,4000000).
     #[arg(long, value_delimiter = ',')]
     pub sizes: Vec<usize>,
     /// Where to write the table.

@@ -241,7 +241,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         specs.extend(files.iter().map(|p| p.display().to_string()));
     }
     let sizes: &[usize] = if args.sizes.is_empty() && args.meshes.is_none() {
-        &[2000, 10_000, 100_000, 1_000_000]
+        &[2000, 10_000, 100_000, 1_000_000, 4_000_000]
     } else {
         &args.sizes
     };
