@@ -6,7 +6,6 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 const ALOF: &str = env!("CARGO_BIN_EXE_alof");
@@ -17,17 +16,11 @@ const TIME_LIMIT: Duration = Duration::from_secs(60);
 /// Bytes an existing output file holds before a failing run; they must survive it.
 const OLD_OUTPUT: &[u8] = b"# an earlier result that a failed run must not touch\n";
 
+mod cli_common;
+
 /// A fresh scratch folder for one test.
 fn scratch(test: &str) -> PathBuf {
-    static COUNTER: AtomicUsize = AtomicUsize::new(0);
-    let dir = std::env::temp_dir().join(format!(
-        "alof-bad-input-{}-{test}-{}",
-        std::process::id(),
-        COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    cli_common::scratch("bad-input", test)
 }
 
 /// Runs a command, killing it (and failing the test) after [`TIME_LIMIT`].

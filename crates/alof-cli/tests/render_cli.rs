@@ -7,60 +7,18 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::process::Output;
 
 use alof_render::{
     BACKGROUND, CHECKER_DARK, FLIP_COLOR, Image, LayoutOptions, UvMesh, render_layout,
 };
 
-const ALOF: &str = env!("CARGO_BIN_EXE_alof");
-
-/// The shared mesh folder, or `None` (after saying so) when it is missing and not required.
-fn corpus() -> Option<PathBuf> {
-    let dir = PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/meshes"
-    ));
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    if std::env::var("ALOF_REQUIRE_MESHES").is_ok_and(|v| v == "1") {
-        panic!("ALOF_REQUIRE_MESHES=1 but {} is missing", dir.display());
-    }
-    eprintln!("SKIPPED: ../shared/meshes not found ({})", dir.display());
-    None
-}
+mod cli_common;
+use cli_common::{alof, corpus, ok};
 
 /// A fresh scratch folder for one test.
 fn scratch(test: &str) -> PathBuf {
-    static COUNTER: AtomicUsize = AtomicUsize::new(0);
-    let dir = std::env::temp_dir().join(format!(
-        "alof-render-cli-{}-{test}-{}",
-        std::process::id(),
-        COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn alof(args: &[&str]) -> Output {
-    Command::new(ALOF)
-        .args(args)
-        .output()
-        .expect("running alof")
-}
-
-fn ok(out: Output) -> Output {
-    assert!(
-        out.status.success(),
-        "alof failed ({}):\nstdout: {}\nstderr: {}",
-        out.status,
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
+    cli_common::scratch("render-cli", test)
 }
 
 fn fails_with(out: Output, code: i32, message: &str) {
