@@ -66,6 +66,8 @@ pub fn serve(
                 if !quiet {
                     eprintln!("alof edit: connection error: {e}");
                 }
+                // Do not spin (and flood stderr) if the listener keeps failing.
+                std::thread::sleep(std::time::Duration::from_millis(50));
                 continue;
             }
         };

@@ -28,7 +28,8 @@ pub enum FillOrdering<'a> {
     NestedDissection(&'a [[f64; 3]]),
     /// Below [`BEST_OF_BOTH_FROM`] columns AMD; from there both AMD and nested dissection,
     /// analysed concurrently, and the one whose factorization needs fewer flops
-    /// ([`Symbolic::factor_flops`]) is kept. Neither wins everywhere: on the 1M-vertex
+    /// ([`Symbolic::factor_flops`]) is kept. At every size a point count other than the
+    /// column count is an error. Neither wins everywhere: on the 1M-vertex
     /// procedural disk nested dissection halves the flops (1.76e11 against 3.48e11), on the
     /// curved shared meshes AMD needs 1.4× (bun_zipper.ply) to 3.6× (turbineblade.ply) fewer.
     Best(&'a [[f64; 3]]),

@@ -126,8 +126,9 @@ fn dissect(
     }
     drop(set);
     if low.is_empty() || high.is_empty() {
-        // The cut did not separate anything (all points on one plane position): give up
-        // splitting here.
+        // One side is empty: every vertex of it had a G² neighbour across the cut and became
+        // a separator candidate (a strip narrower than two rings), or all points share the
+        // cut position. Splitting further gains nothing: number the rest along the axis.
         let mut rest = low;
         rest.extend(high);
         rest.extend(sep);

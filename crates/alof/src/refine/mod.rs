@@ -7,9 +7,10 @@
 //!    [`tutte`] (guaranteed fold-free), scaled to the surface area;
 //! 2. [`slim::minimize`] lowers the symmetric Dirichlet (or ARAP) energy with the boundary free
 //!    and the holes open, never inverting a triangle;
-//! 3. where the Tutte start is numerically degenerate (a long tube or a nearly closed surface
-//!    shrinks exponentially under a uniform Tutte map, below double precision, and the result
-//!    keeps zero-area triangles), the paper's folded map is untangled in place instead
+//! 3. where the Tutte path fails — mostly because the start is numerically degenerate (a long
+//!    tube or a nearly closed surface shrinks exponentially under a uniform Tutte map, below
+//!    double precision, and the result keeps zero-area triangles), or because the Tutte solve
+//!    or the refinement from it fails — the paper's folded map is untangled in place instead
 //!    ([`untangle`], Garanzha et al. 2021) and then refined as in 2;
 //! 4. `Auto` skips all this where the paper's map is fold-free and already within 0.1% of an
 //!    isometry (L² ≤ [`RefineOptions::skip_below_l2`]), and keeps the refined map where it is
@@ -183,24 +184,27 @@ fn refine_into(
     }
     // The paper's map folds. First the Tutte start: guaranteed injective in exact arithmetic,
     // and cheap.
-    let mut candidate = tutte::tutte_embedding(positions, triangles, loops)?;
-    normalize(positions, triangles, &mut candidate, false);
-    let tutte_failure =
-        match minimize_and_score(positions, triangles, &mut candidate, options, false, report) {
-            Ok(after) if valid(&after) => {
-                report.path = RefinePath::RefinedFromTutte;
-                *uv = candidate;
-                return Ok(());
+    let tutte_failure = match tutte::tutte_embedding(positions, triangles, loops) {
+        Err(e) => format!("the Tutte embedding failed: {e}"),
+        Ok(mut candidate) => {
+            normalize(positions, triangles, &mut candidate, false);
+            match minimize_and_score(positions, triangles, &mut candidate, options, false, report) {
+                Ok(after) if valid(&after) => {
+                    report.path = RefinePath::RefinedFromTutte;
+                    *uv = candidate;
+                    return Ok(());
+                }
+                // A uniform Tutte embedding of a long tube (a limb) or of a nearly closed
+                // surface shrinks it exponentially, below double precision.
+                Ok(after) => format!(
+                    "the map refined from the Tutte start has {} flipped and {} zero-area \
+                     triangles (the Tutte start is numerically degenerate on this mesh)",
+                    after.flipped, after.zero_area
+                ),
+                Err(e) => format!("the refinement from the Tutte start failed: {e}"),
             }
-            // A uniform Tutte embedding of a long tube (a limb) or of a nearly closed surface
-            // shrinks it exponentially, below double precision.
-            Ok(after) => format!(
-                "the map refined from the Tutte start has {} flipped and {} zero-area triangles \
-                 (the Tutte start is numerically degenerate on this mesh)",
-                after.flipped, after.zero_area
-            ),
-            Err(e) => format!("the refinement from the Tutte start failed: {e}"),
-        };
+        }
+    };
     // Untangle the paper's map instead.
     let mut candidate = uv.clone();
     let frames = energy::Frames::new(positions, triangles);

@@ -30,14 +30,17 @@ pub struct UntangleOptions {
     /// Outer iterations (ε updates), default 50.
     pub max_outer: usize,
     /// L-BFGS iterations per outer iteration (default 100). With the default 50 outer
-    /// iterations this caps the work at 5,000 L-BFGS iterations: face.obj (the paper's map
-    /// has 1,889 flips) untangles in 4 outer and 800 inner iterations.
+    /// iterations this caps the work at 5,000 L-BFGS iterations (and [`Self::max_work`]
+    /// may cap it lower). face.obj (the paper's map has 1,889 flips) untangled in 4 outer
+    /// iterations of 200, 800 in all, when forced through the untangler with a larger budget.
     pub max_inner: usize,
     /// L-BFGS memory (default 10).
     pub memory: usize,
     /// Work budget in triangle × L-BFGS iterations (default 2e7, at least 200 iterations).
-    /// face.obj (34k triangles), forced through the untangler, needed 2.7e7 (800 iterations,
-    /// 2.8 s); on the largest folded chart of motorBike.obj.gz (122k triangles) 5,000
+    /// face.obj (34k triangles), forced through the untangler with a larger budget, needed
+    /// 2.7e7 (800 iterations, 2.8 s): above this default, which is set for the charts that
+    /// reach the untangler in practice (Tutte failed), not for face.obj. On the largest folded
+    /// chart of motorBike.obj.gz (122k triangles) 5,000
     /// iterations took 100 s and still left 565 inverted triangles, 330 left 564. The folds
     /// that go go early, so the cost is bounded by size, not by iterations alone.
     pub max_work: f64,
@@ -171,9 +174,20 @@ impl Problem<'_> {
             .map(|t| {
                 let j = self.jacobian(t, x);
                 let d = j[0][0] * j[1][1] - j[0][1] * j[1][0];
-                (d, usize::from(d <= 0.0))
+                // NaN counts as inverted and wins the minimum: a NaN map is never a success.
+                (d, usize::from(d.is_nan() || d <= 0.0))
             })
-            .reduce(|| (f64::INFINITY, 0), |a, b| (a.0.min(b.0), a.1 + b.1))
+            .reduce(
+                || (f64::INFINITY, 0),
+                |a, b| {
+                    let d = if a.0.is_nan() || b.0.is_nan() {
+                        f64::NAN
+                    } else {
+                        a.0.min(b.0)
+                    };
+                    (d, a.1 + b.1)
+                },
+            )
     }
 }
 
@@ -376,6 +390,22 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn a_nan_map_is_never_untangled() {
+        let mesh = grid(4, 4, 1.0, 1.0);
+        let frames = Frames::new(&mesh.positions, &mesh.triangles);
+        let mut uv: Vec<[f64; 2]> = mesh.positions.iter().map(|q| [q[0], q[1]]).collect();
+        uv[7] = [f64::NAN, 0.5];
+        let out = untangle(
+            &frames,
+            &mesh.triangles,
+            &mut uv,
+            &UntangleOptions::default(),
+        );
+        assert!(out.inverted > 0, "{out:?}");
+        assert!(out.min_det.is_nan(), "{out:?}");
     }
 
     #[test]
