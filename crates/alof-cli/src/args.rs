@@ -60,6 +60,17 @@ pub enum RefineArg {
     Always,
 }
 
+impl RefineArg {
+    /// The library's refinement mode.
+    pub fn mode(self) -> alof::refine::RefineMode {
+        match self {
+            RefineArg::Auto => alof::refine::RefineMode::Auto,
+            RefineArg::Off => alof::refine::RefineMode::Off,
+            RefineArg::Always => alof::refine::RefineMode::Always,
+        }
+    }
+}
+
 /// The energy the refinement minimises.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum EnergyArg {

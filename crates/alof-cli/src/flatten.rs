@@ -8,11 +8,11 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use alof::io::{ObjWithUv, RawMesh, write_obj_with_uv};
 use alof::mesh::CleanOptions;
-use alof::refine::{Energy, RefineMode, RefineOptions};
+use alof::refine::{Energy, RefineOptions};
 use alof::{Options, Parameterization, UvScale, parameterize};
 
 use crate::BadInput;
-use crate::args::{EnergyArg, FlattenArgs, RefineArg, SolveArgs, UvScaleArg};
+use crate::args::{EnergyArg, FlattenArgs, SolveArgs, UvScaleArg};
 use crate::report::Report;
 
 /// A spinner on stderr (hidden with `--quiet` or when stderr is not a terminal).
@@ -61,11 +61,7 @@ pub fn options(solve: &SolveArgs) -> Options {
     options.clean = clean;
     options.skip_closed = solve.skip_closed;
     let mut refine = RefineOptions::default();
-    refine.mode = match solve.refine {
-        RefineArg::Auto => RefineMode::Auto,
-        RefineArg::Off => RefineMode::Off,
-        RefineArg::Always => RefineMode::Always,
-    };
+    refine.mode = solve.refine.mode();
     refine.energy = match solve.energy {
         EnergyArg::SymmetricDirichlet => Energy::SymmetricDirichlet,
         EnergyArg::Arap => Energy::Arap,

@@ -56,21 +56,26 @@ pub fn requested(args: &FlattenArgs) -> bool {
     !args.pins.is_empty() || args.constraints.is_some() || args.mu.is_some()
 }
 
+/// Reads a constraints file (docs/constraints.md): its constraints and its μ factor, if any.
+/// An unreadable or malformed file is bad input naming the file.
+pub fn read_constraints_file(path: &Path) -> Result<(Constraints, Option<f64>)> {
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        BadInput(format!(
+            "cannot read the constraints file {}: {e}",
+            path.display()
+        ))
+    })?;
+    let file = parse_constraints(&text)
+        .map_err(|e| BadInput(format!("constraints file {}: {e}", path.display())))?;
+    Ok((file.constraints, file.mu))
+}
+
 /// The constraints and the μ factor from the command line.
 pub fn load(args: &FlattenArgs) -> Result<(Constraints, f64)> {
     let mut constraints = Constraints::default();
     let mut mu = None;
     if let Some(path) = &args.constraints {
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            BadInput(format!(
-                "cannot read the constraints file {}: {e}",
-                path.display()
-            ))
-        })?;
-        let file = parse_constraints(&text)
-            .map_err(|e| BadInput(format!("constraints file {}: {e}", path.display())))?;
-        constraints = file.constraints;
-        mu = file.mu;
+        (constraints, mu) = read_constraints_file(path)?;
     }
     for arg in &args.pins {
         constraints.points.push(parse_pin(arg).map_err(BadInput)?);

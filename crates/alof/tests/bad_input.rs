@@ -6,6 +6,9 @@
 //! * numerically nasty meshes (slivers, needle triangles, near-duplicate vertices, a nearly
 //!   collinear strip): each gives finite UVs with a clear report, or a clear error; never NaN.
 
+mod common;
+use common::similarity_error;
+
 use alof::io::RawMesh;
 use alof::mesh::TriMesh;
 use alof::refine::{RefineMode, RefineOptions, RefinePath};
@@ -55,34 +58,9 @@ fn refine_path(r: &Parameterization) -> Option<RefinePath> {
     r.charts[0].refine.as_ref().map(|x| x.path)
 }
 
-/// Relative error of the best similarity (rotation, uniform scale, translation) taking `a`
-/// to `b`. The paper's raw map is only defined up to a rotation (its two eigenvectors have
-/// the same norm, so its principal axes are not defined), so raw maps are compared with this.
-fn similarity_error(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
-    let n = a.len() as f64;
-    let mean = |x: &[[f64; 2]]| {
-        x.iter()
-            .fold([0.0, 0.0], |m, p| [m[0] + p[0] / n, m[1] + p[1] / n])
-    };
-    let (ma, mb) = (mean(a), mean(b));
-    let (mut re, mut im, mut den) = (0.0, 0.0, 0.0);
-    for (p, q) in a.iter().zip(b) {
-        let (ar, ai) = (p[0] - ma[0], p[1] - ma[1]);
-        let (br, bi) = (q[0] - mb[0], q[1] - mb[1]);
-        re += br * ar + bi * ai;
-        im += bi * ar - br * ai;
-        den += ar * ar + ai * ai;
-    }
-    let (sr, si) = (re / den, im / den);
-    let (mut err, mut norm) = (0.0, 0.0);
-    for (p, q) in a.iter().zip(b) {
-        let (ar, ai) = (p[0] - ma[0], p[1] - ma[1]);
-        let (br, bi) = (q[0] - mb[0], q[1] - mb[1]);
-        err += (sr * ar - si * ai - br).powi(2) + (sr * ai + si * ar - bi).powi(2);
-        norm += br * br + bi * bi;
-    }
-    (err / norm).sqrt()
-}
+// Raw maps are compared with `common::similarity_error`: the paper's raw map is only defined
+// up to a rotation (its two eigenvectors have the same norm, so its principal axes are not
+// defined).
 
 #[test]
 fn uvs_do_not_depend_on_the_scale_of_the_mesh() {

@@ -23,8 +23,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 
-use alof::constraints::{Constraints, DEFAULT_MU, Parameterizer, parse_constraints};
-use alof::refine::RefineMode;
+use alof::constraints::{Constraints, DEFAULT_MU, Parameterizer};
 use alof::{Options, UvScale};
 
 use crate::BadInput;
@@ -51,27 +50,10 @@ pub fn default_constraints_path(obj: &Path) -> PathBuf {
 /// free map's units, unconstrained ones would otherwise be fit into [0, 1]²).
 pub fn editor_options(refine: RefineArg, cut_nonmanifold: bool, skip_closed: bool) -> Options {
     let mut options = Options::default().with_uv_scale(UvScale::Surface);
-    options.refine.mode = match refine {
-        RefineArg::Auto => RefineMode::Auto,
-        RefineArg::Off => RefineMode::Off,
-        RefineArg::Always => RefineMode::Always,
-    };
+    options.refine.mode = refine.mode();
     options.clean.cut_nonmanifold = cut_nonmanifold;
     options.skip_closed = skip_closed;
     options
-}
-
-/// Reads a constraints file for `--constraints`.
-fn load_constraints(path: &Path) -> Result<(Constraints, Option<f64>)> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        BadInput(format!(
-            "cannot read the constraints file {}: {e}",
-            path.display()
-        ))
-    })?;
-    let file = parse_constraints(&text)
-        .map_err(|e| BadInput(format!("constraints file {}: {e}", path.display())))?;
-    Ok((file.constraints, file.mu))
 }
 
 /// `alof edit`.
@@ -87,7 +69,7 @@ pub fn run(args: &EditArgs) -> Result<()> {
     check_output_path(&obj)?;
     check_output_path(&constraints_path)?;
     let (constraints, file_mu) = match &args.constraints {
-        Some(p) => load_constraints(p)?,
+        Some(p) => crate::pins::read_constraints_file(p)?,
         None => (Constraints::default(), None),
     };
     let mu = args.mu.or(file_mu).unwrap_or(DEFAULT_MU);

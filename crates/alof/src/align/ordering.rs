@@ -69,7 +69,7 @@ fn dissect(
     mut set: Vec<u32>,
     out: &mut Vec<u32>,
 ) {
-    let axis = split_direction(points, &set);
+    let axis = longest_axis(points, &set);
     if set.len() <= LEAF {
         set.sort_unstable_by(|&a, &b| key(points, a, axis).total_cmp(&key(points, b, axis)));
         out.extend_from_slice(&set);
@@ -148,22 +148,21 @@ fn dissect(
         dissect(graph, points, labels, next_label, low, out);
         dissect(graph, points, labels, next_label, high, out);
     }
-    let sep_axis = split_direction(points, &sep);
+    let sep_axis = longest_axis(points, &sep);
     sep.sort_unstable_by(|&a, &b| key(points, a, sep_axis).total_cmp(&key(points, b, sep_axis)));
     out.extend_from_slice(&sep);
 }
 
-/// Position of vertex `v` along `dir`.
-fn key(points: &[[f64; 3]], v: u32, dir: [f64; 3]) -> f64 {
-    let p = points[v as usize];
-    p[0] * dir[0] + p[1] * dir[1] + p[2] * dir[2]
+/// Coordinate `axis` of vertex `v`.
+fn key(points: &[[f64; 3]], v: u32, axis: usize) -> f64 {
+    points[v as usize][axis]
 }
 
-/// The coordinate axis along which the points of `set` spread most (of their bounding box),
-/// as a unit vector. (The covariance's principal axis was tried too: it lowered the factor's
-/// flops on turbineblade.ply by 21% but raised them by 19% on bun_zipper.ply and 41% on
+/// The coordinate axis (0, 1, 2) along which the points of `set` spread most (of their
+/// bounding box). (The covariance's principal axis was tried too: it lowered the factor's
+/// flops on turbineblade.ply by 21% but raised them by 22% on bun_zipper.ply and 41% on
 /// motorBike.obj.gz.)
-fn split_direction(points: &[[f64; 3]], set: &[u32]) -> [f64; 3] {
+fn longest_axis(points: &[[f64; 3]], set: &[u32]) -> usize {
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
     for &v in set {
@@ -179,9 +178,7 @@ fn split_direction(points: &[[f64; 3]], set: &[u32]) -> [f64; 3] {
             axis = d;
         }
     }
-    let mut dir = [0.0; 3];
-    dir[axis] = 1.0;
-    dir
+    axis
 }
 
 /// Reorders `order` (new → old) by a postorder of the elimination tree of the permuted matrix,
