@@ -71,6 +71,16 @@ impl RefineArg {
     }
 }
 
+/// When to cut components open (seams).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum CutArg {
+    /// Cut handles (genus > 0) and closed components open, and add seams where the fold-free
+    /// map of a chart fails.
+    Auto,
+    /// Never cut: closed components are an error (or skipped), handles fold.
+    Off,
+}
+
 /// The energy the refinement minimises.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum EnergyArg {
@@ -92,6 +102,10 @@ pub struct SolveArgs {
     /// Energy of the refinement.
     #[arg(long, value_enum, default_value_t = EnergyArg::SymmetricDirichlet)]
     pub energy: EnergyArg,
+    /// Seams: cut handles and closed components open, and cut where a chart's fold-free map
+    /// fails (ignored with --raw).
+    #[arg(long, value_enum, default_value_t = CutArg::Auto)]
+    pub cut: CutArg,
     /// Maximum refinement iterations.
     #[arg(long, default_value_t = 100)]
     pub max_iterations: usize,
@@ -104,7 +118,8 @@ pub struct SolveArgs {
     /// Cut non-manifold edges (3+ faces) apart instead of failing.
     #[arg(long)]
     pub cut_nonmanifold: bool,
-    /// Drop closed components (no boundary) with a warning instead of failing.
+    /// Drop closed components (no boundary) with a warning instead of failing (with
+    /// `--cut off` or `--raw`; `--cut auto` cuts them open).
     #[arg(long)]
     pub skip_closed: bool,
     /// Write a JSON report (sizes, timings, eigenvalues, metrics) to this file.

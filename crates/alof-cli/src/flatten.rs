@@ -6,13 +6,14 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 
+use alof::cut::CutMode;
 use alof::io::{ObjWithUv, RawMesh, write_obj_with_uv};
 use alof::mesh::CleanOptions;
 use alof::refine::{Energy, RefineOptions};
 use alof::{Options, Parameterization, UvScale, parameterize};
 
 use crate::BadInput;
-use crate::args::{EnergyArg, FlattenArgs, SolveArgs, UvScaleArg};
+use crate::args::{CutArg, EnergyArg, FlattenArgs, SolveArgs, UvScaleArg};
 use crate::report::Report;
 
 /// A spinner on stderr (hidden with `--quiet` or when stderr is not a terminal).
@@ -60,6 +61,10 @@ pub fn options(solve: &SolveArgs) -> Options {
     };
     options.clean = clean;
     options.skip_closed = solve.skip_closed;
+    options.cut = match solve.cut {
+        CutArg::Auto => CutMode::Auto,
+        CutArg::Off => CutMode::Off,
+    };
     let mut refine = RefineOptions::default();
     refine.mode = solve.refine.mode();
     refine.energy = match solve.energy {

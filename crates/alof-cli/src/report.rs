@@ -97,9 +97,37 @@ impl From<&RefineReport> for RefineJson {
     }
 }
 
+/// What was cut in a chart's component.
+#[derive(Debug, Serialize)]
+pub struct CutJson {
+    genus: usize,
+    closed: bool,
+    handle_loops: usize,
+    seam_paths: usize,
+    cut_edges: usize,
+    cut_length: f64,
+    pieces: usize,
+}
+
+impl From<&alof::cut::CutReport> for CutJson {
+    fn from(c: &alof::cut::CutReport) -> Self {
+        CutJson {
+            genus: c.genus,
+            closed: c.closed,
+            handle_loops: c.handle_loops,
+            seam_paths: c.seam_paths,
+            cut_edges: c.cut_edges,
+            cut_length: c.cut_length,
+            pieces: c.pieces,
+        }
+    }
+}
+
 /// One chart.
 #[derive(Debug, Serialize)]
 pub struct ChartJson {
+    component: usize,
+    cut: Option<CutJson>,
     vertices: usize,
     triangles: usize,
     boundary_loops: usize,
@@ -124,6 +152,8 @@ pub struct ChartJson {
 impl From<&ChartReport> for ChartJson {
     fn from(c: &ChartReport) -> Self {
         ChartJson {
+            component: c.component,
+            cut: c.cut.as_ref().map(CutJson::from),
             vertices: c.n_vertices,
             triangles: c.n_triangles,
             boundary_loops: c.boundary_loops,
@@ -343,6 +373,31 @@ impl Report {
         w
     }
 
+    /// "  seams      …" over the components that were cut (`None`: nothing was cut).
+    fn seams_line(&self) -> Option<String> {
+        let mut seen = std::collections::BTreeMap::new();
+        for ch in &self.charts {
+            if let Some(c) = &ch.cut {
+                seen.entry(ch.component).or_insert(c);
+            }
+        }
+        if seen.is_empty() {
+            return None;
+        }
+        let sum = |f: fn(&CutJson) -> usize| seen.values().map(|c| f(c)).sum::<usize>();
+        let length: f64 = seen.values().map(|c| c.cut_length).sum();
+        let closed = seen.values().filter(|c| c.closed).count();
+        Some(format!(
+            "  seams      {} cut open ({} closed, genus {} in all): {}, {}, {} (length {length:.4})\n",
+            plural(seen.len(), "component"),
+            closed,
+            sum(|c| c.genus),
+            plural(sum(|c| c.handle_loops), "handle loop"),
+            plural(sum(|c| c.seam_paths), "seam path"),
+            plural(sum(|c| c.cut_edges), "edge"),
+        ))
+    }
+
     /// The human summary printed after a run.
     pub fn summary(&self) -> String {
         let mut s = String::new();
@@ -360,6 +415,9 @@ impl Report {
             self.charts.len(),
             plural(loops, "boundary loop")
         );
+        if let Some(line) = self.seams_line() {
+            s.push_str(&line);
+        }
         for (i, ch) in self.charts.iter().enumerate().take(8) {
             let _ = writeln!(
                 s,

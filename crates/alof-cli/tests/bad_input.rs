@@ -722,21 +722,27 @@ fn inconsistent_and_non_orientable_orientation() {
 fn closed_mesh() {
     let dir = scratch("closed");
     let tetra = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 1 4 3\n";
+    // By default a closed component is cut open along a path of edges and flattened.
+    let r = succeeds(&dir, "closed_cut.obj", tetra.as_bytes(), &[]);
+    assert!(r.stdout.contains("1 component cut open (1 closed"), "{}", r.stdout);
+    assert_eq!(r.faces, 4);
+    // Without cutting it is an error naming the component.
     fails(
         &dir,
         "closed.obj",
         tetra.as_bytes(),
-        &[],
+        &["--cut", "off"],
         &[
             "closed.obj",
             "component 0 (4 vertices, 4 triangles) is closed",
+            "--cut auto",
         ],
     );
     fails(
         &dir,
         "closed_skipped.obj",
         tetra.as_bytes(),
-        &["--skip-closed"],
+        &["--cut", "off", "--skip-closed"],
         &["closed_skipped.obj", "all 1 components are closed"],
     );
     // A closed component next to an open one: skipped with a warning.
@@ -745,7 +751,7 @@ fn closed_mesh() {
         &dir,
         "closed_and_open.obj",
         both.as_bytes(),
-        &["--skip-closed"],
+        &["--cut", "off", "--skip-closed"],
     );
     assert!(r.stderr.contains("skipped: it is closed"), "{}", r.stderr);
     assert_eq!(r.faces, 1);

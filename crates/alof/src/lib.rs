@@ -5,6 +5,7 @@
 
 pub mod align;
 pub mod constraints;
+pub mod cut;
 pub mod error;
 pub mod flatten;
 pub mod layout;

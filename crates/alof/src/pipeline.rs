@@ -14,6 +14,8 @@ use crate::align::aspect::{Normalization, normalize, triangle_area_3d};
 use crate::align::assemble::assemble;
 use crate::align::eigen::{EigenMethod, EigenOptions, smallest_nonconstant};
 use crate::align::patch::Patches;
+use crate::cut::plan::{Piece, flatten_component};
+use crate::cut::{CutMode, CutReport};
 use crate::io::RawMesh;
 use crate::layout::{fit_unit_square, shelf_pack};
 use crate::mesh::{CleanMesh, CleanOptions, Topology, TriMesh, clean, split_components};
@@ -48,6 +50,9 @@ pub struct Options {
     pub skip_closed: bool,
     /// Gap between packed charts, relative to sqrt(total surface area) (default 0.02).
     pub chart_gap: f64,
+    /// When to cut components open: handles, closed components, and seams where a chart's
+    /// fold-free map fails (default [`CutMode::Auto`]; nothing is cut with `raw`).
+    pub cut: CutMode,
 }
 
 impl Default for Options {
@@ -60,6 +65,7 @@ impl Default for Options {
             eigen: EigenOptions::default(),
             skip_closed: false,
             chart_gap: 0.02,
+            cut: CutMode::Auto,
         }
     }
 }
@@ -92,6 +98,12 @@ impl Options {
     /// Sets [`Options::eigen`].
     pub fn with_eigen(mut self, eigen: EigenOptions) -> Self {
         self.eigen = eigen;
+        self
+    }
+
+    /// Sets [`Options::cut`].
+    pub fn with_cut(mut self, cut: CutMode) -> Self {
+        self.cut = cut;
         self
     }
 
@@ -161,6 +173,11 @@ impl Timings {
 #[derive(Clone, Debug, PartialEq)]
 #[non_exhaustive]
 pub struct ChartReport {
+    /// The connected component of the cleaned mesh the chart belongs to (a component cut
+    /// into several pieces gives several charts).
+    pub component: usize,
+    /// What was cut in the chart's component (`None`: nothing).
+    pub cut: Option<CutReport>,
     /// Vertices of the chart.
     pub n_vertices: usize,
     /// Triangles of the chart.
@@ -257,7 +274,7 @@ fn best_fit_plane_coordinates(positions: &[[f64; 3]]) -> Vec<Vec<f64>> {
 /// True for a boundary loop that is only the trace of dropped zero-area triangles: at most 4
 /// vertices spanning no area (≤ 1e-12 · perimeter², the cleaning tolerance). A closed mesh with
 /// such "holes" is still closed: there is nothing to open it along.
-fn is_slit_of_dropped_faces(positions: &[[f64; 3]], lp: &[u32]) -> bool {
+pub(crate) fn is_slit_of_dropped_faces(positions: &[[f64; 3]], lp: &[u32]) -> bool {
     if lp.len() > 4 {
         return false;
     }
@@ -520,6 +537,8 @@ fn flatten_chart_core(
     };
     t.metrics = s.elapsed();
     let report = ChartReport {
+        component: 0,
+        cut: None,
         n_vertices: mesh.n_vertices(),
         n_triangles: mesh.n_triangles(),
         boundary_loops,
@@ -568,20 +587,32 @@ pub fn parameterize_clean(
     let s = Instant::now();
     let components = split_components(&cleaned.mesh);
     timings.clean += s.elapsed();
-    let mesh = &cleaned.mesh;
-    let mut uv = vec![[f64::NAN; 2]; mesh.n_vertices()];
-    let mut triangle_has_uv = vec![false; mesh.n_triangles()];
-    let mut charts = Vec::new();
-    let mut chart_uvs = Vec::new();
-    let mut chart_maps = Vec::new();
+    let mut pieces: Vec<Piece> = Vec::new();
+    let mut piece_component = Vec::new();
     let mut skipped_closed = Vec::new();
     for (index, comp) in components.iter().enumerate() {
-        match flatten_chart(&comp.mesh, options) {
-            Ok((chart_uv, report, t)) => {
-                timings.add(&t);
-                charts.push(report);
-                chart_uvs.push(chart_uv);
-                chart_maps.push(index);
+        let result = if options.raw || options.cut == CutMode::Off {
+            flatten_chart(&comp.mesh, options).map(|(uv, report, timings)| {
+                vec![Piece {
+                    vertices: (0..comp.mesh.n_vertices() as u32).collect(),
+                    triangles: (0..comp.mesh.n_triangles() as u32).collect(),
+                    mesh: comp.mesh.clone(),
+                    uv,
+                    report,
+                    timings,
+                }]
+            })
+        } else {
+            flatten_component(&comp.mesh, options)
+        };
+        match result {
+            Ok(comp_pieces) => {
+                for mut piece in comp_pieces {
+                    timings.add(&piece.timings);
+                    piece.report.component = index;
+                    pieces.push(piece);
+                    piece_component.push(index);
+                }
             }
             Err(Error::ClosedComponent {
                 n_vertices,
@@ -601,24 +632,23 @@ pub fn parameterize_clean(
             Err(e) => return Err(e),
         }
     }
-    if charts.is_empty() {
+    if pieces.is_empty() {
         return Err(Error::EmptyMesh(format!(
             "all {} components are closed and were skipped",
             components.len()
         )));
     }
     let s = Instant::now();
-    let total_area: f64 = charts.iter().map(|c| c.surface_area).sum();
+    let total_area: f64 = pieces.iter().map(|p| p.report.surface_area).sum();
+    let mut chart_uvs: Vec<Vec<[f64; 2]>> = pieces
+        .iter_mut()
+        .map(|p| std::mem::take(&mut p.uv))
+        .collect();
     shelf_pack(&mut chart_uvs, options.chart_gap * total_area.sqrt());
-    for (chart_uv, &index) in chart_uvs.iter().zip(&chart_maps) {
-        let comp = &components[index];
-        for (local, &parent) in comp.vertices.iter().enumerate() {
-            uv[parent as usize] = chart_uv[local];
-        }
-        for &t in &comp.triangles {
-            triangle_has_uv[t as usize] = true;
-        }
-    }
+    let (cleaned, mut uv, triangle_has_uv) =
+        assemble_charts(cleaned, &components, &pieces, &piece_component, &chart_uvs);
+    let charts: Vec<ChartReport> = pieces.into_iter().map(|p| p.report).collect();
+    let mesh = &cleaned.mesh;
     if options.uv_scale == UvScale::UnitSquare {
         let mut used: Vec<[f64; 2]> = uv.iter().copied().filter(|p| p[0].is_finite()).collect();
         let (scale, offset) = fit_unit_square(&mut used);
@@ -652,4 +682,87 @@ pub fn parameterize_clean(
         timings,
         distortion: dist,
     })
+}
+
+/// The cleaned mesh with the charts' cuts applied, and its UVs: a vertex of the cleaned mesh
+/// becomes one vertex per chart vertex copied from it (one, where nothing was cut; kept once
+/// with NaN UVs in a skipped component). The new vertices are numbered by cleaned vertex,
+/// so `vertex_origin` stays non-decreasing and, with no cut, the mesh is unchanged.
+/// Triangles keep their numbers. Returns the mesh, one UV per vertex (packed chart UVs) and
+/// which triangles have UVs.
+fn assemble_charts(
+    cleaned: CleanMesh,
+    components: &[crate::mesh::Component],
+    pieces: &[Piece],
+    piece_component: &[usize],
+    chart_uvs: &[Vec<[f64; 2]>],
+) -> (CleanMesh, Vec<[f64; 2]>, Vec<bool>) {
+    let n_v = cleaned.mesh.n_vertices();
+    // (cleaned vertex, piece, local vertex); piece = u32::MAX for vertices in no chart.
+    let mut copies: Vec<(u32, u32, u32)> = Vec::with_capacity(n_v);
+    let mut charted = vec![false; n_v];
+    for (p, piece) in pieces.iter().enumerate() {
+        let comp = &components[piece_component[p]];
+        for (local, &cv) in piece.vertices.iter().enumerate() {
+            let v = comp.vertices[cv as usize];
+            charted[v as usize] = true;
+            copies.push((v, p as u32, local as u32));
+        }
+    }
+    copies.extend(
+        (0..n_v as u32)
+            .filter(|&v| !charted[v as usize])
+            .map(|v| (v, u32::MAX, 0)),
+    );
+    copies.sort_unstable();
+    let mut piece_offsets = vec![0usize; pieces.len() + 1];
+    for (p, piece) in pieces.iter().enumerate() {
+        piece_offsets[p + 1] = piece_offsets[p] + piece.vertices.len();
+    }
+    // New id of each (piece, local) and of each uncharted vertex.
+    let mut new_of_copy = vec![0u32; piece_offsets[pieces.len()]];
+    let mut new_of_uncharted = vec![u32::MAX; n_v];
+    let mut positions = Vec::with_capacity(copies.len());
+    let mut vertex_origin = Vec::with_capacity(copies.len());
+    let mut uv = Vec::with_capacity(copies.len());
+    for (id, &(v, p, local)) in copies.iter().enumerate() {
+        positions.push(cleaned.mesh.positions[v as usize]);
+        vertex_origin.push(cleaned.vertex_origin[v as usize]);
+        if p == u32::MAX {
+            new_of_uncharted[v as usize] = id as u32;
+            uv.push([f64::NAN; 2]);
+        } else {
+            new_of_copy[piece_offsets[p as usize] + local as usize] = id as u32;
+            uv.push(chart_uvs[p as usize][local as usize]);
+        }
+    }
+    let mut triangles: Vec<[u32; 3]> = cleaned
+        .mesh
+        .triangles
+        .iter()
+        .map(|t| t.map(|v| new_of_uncharted[v as usize]))
+        .collect();
+    let mut triangle_has_uv = vec![false; triangles.len()];
+    for (p, piece) in pieces.iter().enumerate() {
+        let comp = &components[piece_component[p]];
+        for (local_t, &ct) in piece.triangles.iter().enumerate() {
+            let t = comp.triangles[ct as usize] as usize;
+            triangles[t] =
+                piece.mesh.triangles[local_t].map(|v| new_of_copy[piece_offsets[p] + v as usize]);
+            triangle_has_uv[t] = true;
+        }
+    }
+    let mesh = TriMesh {
+        positions,
+        triangles,
+    };
+    (
+        CleanMesh {
+            mesh,
+            vertex_origin,
+            ..cleaned
+        },
+        uv,
+        triangle_has_uv,
+    )
 }

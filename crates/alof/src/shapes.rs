@@ -573,6 +573,79 @@ pub fn hemisphere(n_rings: usize) -> TriMesh {
     spherical_cap(1.0, 0.5 * PI, n_rings)
 }
 
+/// Closed torus: tube radius `minor` around a circle of radius `major` in the plane z = 0,
+/// `nu` vertices around the big circle and `nv` around the tube (`nu, nv ≥ 3`), each quad
+/// split along one diagonal; outward normals. Vertex (i, j) has index `j·nu + i` and sits at
+/// angle 2πi/nu around z and 2πj/nv around the tube, j = 0 on the outer equator.
+///
+/// Known answers: genus 1, no boundary, χ = 0 (V = nu·nv, E = 3·nu·nv, F = 2·nu·nv); smooth
+/// area 4π²·major·minor. No planar map of it is fold-free without a cut.
+pub fn torus(major: f64, minor: f64, nu: usize, nv: usize) -> TriMesh {
+    assert!(nu >= 3 && nv >= 3, "torus: need nu, nv >= 3");
+    let positions = (0..nu * nv)
+        .map(|v| {
+            let (i, j) = (v % nu, v / nu);
+            let (su, cu) = (2.0 * PI * i as f64 / nu as f64).sin_cos();
+            let (sv, cv) = (2.0 * PI * j as f64 / nv as f64).sin_cos();
+            let r = major + minor * cv;
+            [r * cu, r * su, minor * sv]
+        })
+        .collect();
+    let id = |i: usize, j: usize| ((j % nv) * nu + i % nu) as u32;
+    let triangles = (0..nv)
+        .flat_map(|j| {
+            (0..nu).flat_map(move |i| {
+                let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+                [[a, b, c], [a, c, d]]
+            })
+        })
+        .collect();
+    TriMesh {
+        positions,
+        triangles,
+    }
+}
+
+/// Closed UV sphere of radius `radius`: two poles and `n_rings − 1` rings of `n_around`
+/// vertices (`n_around ≥ 3`, `n_rings ≥ 2`), outward normals.
+///
+/// Known answers: genus 0, no boundary, V = 2 + n_around·(n_rings − 1),
+/// F = 2·n_around·(n_rings − 1); smooth area 4π·radius².
+pub fn uv_sphere(radius: f64, n_around: usize, n_rings: usize) -> TriMesh {
+    assert!(
+        n_around >= 3 && n_rings >= 2,
+        "uv_sphere: need n_around >= 3, n_rings >= 2"
+    );
+    let mut positions = vec![[0.0, 0.0, radius]];
+    for k in 1..n_rings {
+        let (st, ct) = (PI * k as f64 / n_rings as f64).sin_cos();
+        for m in 0..n_around {
+            let (sp, cp) = (2.0 * PI * m as f64 / n_around as f64).sin_cos();
+            positions.push([radius * st * cp, radius * st * sp, radius * ct]);
+        }
+    }
+    let south = positions.len() as u32;
+    positions.push([0.0, 0.0, -radius]);
+    let ring = |k: usize, m: usize| (1 + (k - 1) * n_around + m % n_around) as u32;
+    let mut triangles = Vec::with_capacity(2 * n_around * (n_rings - 1));
+    for m in 0..n_around {
+        triangles.push([0, ring(1, m), ring(1, m + 1)]);
+        triangles.push([south, ring(n_rings - 1, m + 1), ring(n_rings - 1, m)]);
+    }
+    for k in 1..n_rings - 1 {
+        for m in 0..n_around {
+            let (a, b) = (ring(k, m), ring(k, m + 1));
+            let (c, d) = (ring(k + 1, m), ring(k + 1, m + 1));
+            triangles.push([a, c, d]);
+            triangles.push([a, d, b]);
+        }
+    }
+    TriMesh {
+        positions,
+        triangles,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -182,7 +182,7 @@ fn several_components_are_laid_out_without_overlap() {
 }
 
 #[test]
-fn closed_mesh_is_an_error_naming_the_component() {
+fn closed_mesh_is_an_error_naming_the_component_without_cutting() {
     // Octahedron.
     let positions = vec![
         [1.0, 0.0, 0.0],
@@ -203,7 +203,8 @@ fn closed_mesh_is_an_error_naming_the_component() {
         [0, 3, 5],
     ];
     let raw = RawMesh::from_triangles(positions, &triangles);
-    let err = parameterize(&raw, &Options::default()).unwrap_err();
+    let off = Options::default().with_cut(alof::cut::CutMode::Off);
+    let err = parameterize(&raw, &off).unwrap_err();
     assert!(
         matches!(
             err,

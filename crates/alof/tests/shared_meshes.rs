@@ -17,8 +17,6 @@ enum Expect {
     Ok(Option<(f64, usize)>),
     /// A non-manifold edge error (bad input).
     NonManifold,
-    /// A closed component error.
-    Closed,
 }
 
 #[test]
@@ -36,13 +34,13 @@ fn every_shared_mesh_is_parameterized_or_rejected_clearly() {
         ("beetle.off", Ok(None)),
         ("plane_holes.obj", Ok(None)),
         ("camelhead.off", Ok(Some((1.396, 0)))),
-        ("human_neutral.obj", Closed),
+        ("human_neutral.obj", Ok(Some((1.08, 0)))),
         ("AcrossRiver.stl.gz", Ok(Some((1.0011, 0)))),
         ("face.obj", Ok(Some((1.087, 0)))),
         ("bifurcation.off", Ok(None)),
         ("bun_zipper.ply", Ok(None)),
-        ("42400-IDGH.stl", Closed),
-        ("turbineblade.ply", Closed),
+        ("42400-IDGH.stl", Ok(None)),
+        ("turbineblade.ply", Ok(None)),
         ("motorBike.obj.gz", NonManifold),
     ];
     let mut listed = 0;
@@ -102,10 +100,6 @@ fn every_shared_mesh_is_parameterized_or_rejected_clearly() {
                 eprintln!("{name:<22} rejected: {e}");
                 assert!(e.is_bad_input());
             }
-            (Closed, Err(e @ Error::ClosedComponent { .. })) => {
-                eprintln!("{name:<22} rejected: {e}");
-                assert!(e.to_string().contains("cut it open first"));
-            }
             (_, Result::Ok(_)) => panic!("{name}: parameterized, but an error was expected"),
             (_, Err(e)) => panic!("{name}: unexpected error: {e}"),
         }
@@ -130,21 +124,58 @@ fn non_manifold_and_multi_component_files_work_with_the_options() {
             r.distortion.flipped
         );
         assert!(r.distortion.l2.is_finite());
-        // Fold-free, except where the refinement says it failed (human_neutral's body: a
-        // uniform Tutte start of a body with limbs underflows; the paper's map is kept).
-        let failed = r.charts.iter().any(|c| {
-            c.refine
-                .as_ref()
-                .is_some_and(|f| f.path == alof::refine::RefinePath::Failed)
-        });
-        assert!(
-            r.distortion.flipped == 0 || failed,
-            "{name}: {} flipped",
-            r.distortion.flipped
+        // Fold-free everywhere: human_neutral's body (a uniform Tutte start of a body with
+        // one small hole underflows) gets seams, its closed eyeballs are cut open.
+        assert_eq!(
+            (r.distortion.flipped, r.distortion.zero_area),
+            (0, 0),
+            "{name}"
         );
     }
-    // human_neutral: the body is open, the two eyeballs are closed.
+    // human_neutral: the body is open, the two eyeballs are closed: cut open by default,
+    // skipped without cutting.
     let raw = alof::io::read_path(&dir.join("human_neutral.obj")).unwrap();
     let r = parameterize(&raw, &options).unwrap();
+    assert_eq!((r.charts.len(), r.skipped_closed.len()), (3, 0));
+    let closed: Vec<bool> = r
+        .charts
+        .iter()
+        .map(|c| c.cut.as_ref().is_some_and(|k| k.closed))
+        .collect();
+    assert_eq!(closed, [false, true, true]);
+    let off = options.clone().with_cut(alof::cut::CutMode::Off);
+    let r = parameterize(&raw, &off).unwrap();
     assert_eq!((r.charts.len(), r.skipped_closed.len()), (1, 2));
+}
+
+/// motorBike.obj.gz: 32 charts after cutting its non-manifold edges, 6 of them with handles
+/// (genus 1 to 13), 2 closed. Every chart comes out fold-free, the handles cut.
+#[test]
+fn motorbike_handles_are_cut_and_every_chart_is_fold_free() {
+    let Some(dir) = corpus() else { return };
+    let raw = alof::io::read_path(&dir.join("motorBike.obj.gz")).unwrap();
+    let mut clean = CleanOptions::default();
+    clean.cut_nonmanifold = true;
+    let r = parameterize(&raw, &Options::default().with_clean(clean)).unwrap();
+    let d = &r.distortion;
+    eprintln!(
+        "motorBike.obj.gz charts {} L2 {:.4} Linf {:.3} flipped {} zero-area {}",
+        r.charts.len(),
+        d.l2,
+        d.linf,
+        d.flipped,
+        d.zero_area
+    );
+    assert_eq!((d.flipped, d.zero_area), (0, 0));
+    let mut genera: Vec<usize> = r
+        .charts
+        .iter()
+        .filter_map(|c| c.cut.as_ref().map(|k| (c.component, k.genus)))
+        .collect::<std::collections::BTreeMap<_, _>>()
+        .into_values()
+        .filter(|&g| g > 0)
+        .collect();
+    genera.sort_unstable();
+    assert_eq!(genera, [1, 1, 1, 3, 3, 13]);
+    assert!(d.l2 < 1.2, "L2 {}", d.l2);
 }

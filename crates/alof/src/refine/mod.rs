@@ -65,6 +65,11 @@ pub struct RefineOptions {
     /// Relative energy decrease below which the iteration stops (default 1e-5: on face.obj
     /// 1e-4 stopped at L² 1.0879 after 18 iterations, 1e-5 reached 1.0868 after 52).
     pub tolerance: f64,
+    /// Untangle the paper's map where the Tutte path fails (default true). The seam search of
+    /// [`crate::pipeline`] turns it off between seams: there a failing Tutte start asks for
+    /// one more seam, which costs less than an untangling that fails (2 s on
+    /// human_neutral.obj).
+    pub untangle: bool,
 }
 
 impl Default for RefineOptions {
@@ -75,6 +80,7 @@ impl Default for RefineOptions {
             max_iterations: 100,
             skip_below_l2: 1.001,
             tolerance: 1e-5,
+            untangle: true,
         }
     }
 }
@@ -188,6 +194,17 @@ fn refine_into(
         Err(e) => format!("the Tutte embedding failed: {e}"),
         Ok(mut candidate) => {
             normalize(positions, triangles, &mut candidate, false);
+            let start = distortion(positions, triangles, &candidate, triangles);
+            if !options.untangle && start.zero_area > 0 {
+                // Collapsed below double precision: the refinement would not recover it (on
+                // motorBike's largest chart it ran 5 s to 932 zero-area triangles), and the
+                // caller has a better cure (a seam).
+                return Err(Error::Numerical(format!(
+                    "the Tutte start has {} zero-area triangles (it is numerically degenerate \
+                     on this mesh)",
+                    start.zero_area
+                )));
+            }
             match minimize_and_score(positions, triangles, &mut candidate, options, false, report) {
                 Ok(after) if valid(&after) => {
                     report.path = RefinePath::RefinedFromTutte;
@@ -205,6 +222,9 @@ fn refine_into(
             }
         }
     };
+    if !options.untangle {
+        return Err(Error::Numerical(tutte_failure));
+    }
     // Untangle the paper's map instead.
     let mut candidate = uv.clone();
     let frames = energy::Frames::new(positions, triangles);

@@ -78,11 +78,24 @@ pub fn tutte_embedding(
     let lp = &loops[outer];
     let total = loop_length(lp);
     let radius = total / std::f64::consts::TAU;
+    // Arc length, except where a boundary edge is shorter than 1% of the mean: then 10% of
+    // the circle is shared out evenly, so that no edge gets less than 0.1/n of it. A boundary
+    // triangle whose corners are all on the circle spans about (arc)³ of it, and a seam run
+    // through the slit of a dropped zero-area face (42400-IDGH.stl) left one below the
+    // zero-area tolerance of the metrics (1e-14 of the total) on arc length alone.
+    let m = lp.len();
+    let edge = |i: usize| length(positions, lp[i], lp[(i + 1) % m]);
+    let shortest = (0..m).map(edge).fold(f64::INFINITY, f64::min);
+    let even = if shortest < 0.01 * total / m as f64 {
+        0.1
+    } else {
+        0.0
+    };
     let mut s = 0.0;
-    for i in 0..lp.len() {
-        let angle = std::f64::consts::TAU * s / total;
+    for i in 0..m {
+        let angle = std::f64::consts::TAU * ((1.0 - even) * s / total + even * i as f64 / m as f64);
         fixed[lp[i] as usize] = Some([radius * angle.cos(), radius * angle.sin()]);
-        s += length(positions, lp[i], lp[(i + 1) % lp.len()]);
+        s += edge(i);
     }
     // Free vertices get consecutive indices.
     let mut index = vec![u32::MAX; n_total];

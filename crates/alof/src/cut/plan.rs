@@ -1,0 +1,213 @@
+//! When to cut ([`super::CutMode::Auto`]): the policy that turns one connected component into
+//! fold-free charts.
+//!
+//! 1. Genus g > 0: cut the handles first ([`super::handles::handle_cut`]) — the uncut surface
+//!    has no fold-free planar map, so there is nothing to try before.
+//! 2. Closed and genus 0: open it along a long shortest path ([`super::open_closed`]).
+//! 3. Each resulting piece is flattened as a chart ([`crate::pipeline::flatten_chart`]). Where
+//!    its fold-free refinement fails, seams are cut from the region its Tutte start collapses
+//!    to the outer loop ([`super::tutte_collapsed`], [`super::outer_seam`]) — only Tutte
+//!    solves, no flattening, between seams — until the Tutte start no longer collapses (at
+//!    most [`MAX_SEAMS`] seams), and the piece is flattened again. Where that still fails, up
+//!    to [`MAX_RETRIES`] more seams from the vertex farthest from the outer loop are tried,
+//!    each followed by a flattening. Untangling ([`crate::refine::untangle`]) is left for the
+//!    last of these: where the Tutte start collapses a seam costs less than an untangling
+//!    (which failed after 2 s on human_neutral.obj's body and 7 s on motorBike's largest
+//!    chart) and gives a far lower distortion than any seamless map of a nearly closed surface
+//!    can.
+//!
+//! A component that needs no cut is flattened exactly as without this module.
+
+use super::graph::EdgeGraph;
+use super::handles::{genus, handle_cut};
+use super::{CutMesh, CutReport, cut_along, open_closed, outer_seam, tutte_collapsed};
+use crate::Error;
+use crate::mesh::{Topology, TriMesh, split_components};
+use crate::pipeline::{ChartReport, Options, Timings, flatten_chart, is_slit_of_dropped_faces};
+use crate::refine::RefinePath;
+
+/// Seams cut per piece while its Tutte start collapses (motorBike.obj.gz's largest chart
+/// needed 6 after its 13 handles were cut, human_neutral.obj's body BODY).
+pub const MAX_SEAMS: usize = 24;
+
+/// Flattenings retried per piece, with one more seam each, where the map still fails after
+/// the Tutte start stopped collapsing.
+pub const MAX_RETRIES: usize = 2;
+
+/// One chart of a component: its vertices and triangles as indices into the component, its
+/// UVs (surface units, centred) and its report.
+#[derive(Debug)]
+pub struct Piece {
+    /// `vertices[v]`: the component's vertex that chart vertex `v` is a copy of.
+    pub vertices: Vec<u32>,
+    /// `triangles[t]`: the component's triangle that chart triangle `t` is.
+    pub triangles: Vec<u32>,
+    /// The chart's triangles in chart vertex numbers.
+    pub mesh: TriMesh,
+    /// One UV per chart vertex.
+    pub uv: Vec<[f64; 2]>,
+    /// The chart's report.
+    pub report: ChartReport,
+    /// Time per stage, all attempts.
+    pub timings: Timings,
+}
+
+/// Whether the chart's fold-free refinement failed (its map was left folded).
+fn refinement_failed(report: &ChartReport) -> bool {
+    report
+        .refine
+        .as_ref()
+        .is_some_and(|r| r.path == RefinePath::Failed)
+}
+
+/// Flattens one connected component, cutting it where [`super::CutMode::Auto`] says so.
+/// Returns its charts.
+///
+/// # Errors
+/// As [`flatten_chart`]; a closed component that cannot be opened (a single vertex) is
+/// [`Error::ClosedComponent`].
+pub fn flatten_component(mesh: &TriMesh, options: &Options) -> Result<Vec<Piece>, Error> {
+    let graph = EdgeGraph::new(mesh);
+    let closed = Topology::build(mesh)?
+        .boundary_loops()
+        .iter()
+        .all(|lp| is_slit_of_dropped_faces(&mesh.positions, lp));
+    let mut report = CutReport {
+        genus: genus(&graph, mesh.n_triangles()).unwrap_or(0),
+        closed,
+        ..CutReport::default()
+    };
+    let mut cut = vec![false; graph.n_edges()];
+    if report.genus > 0 {
+        let (handles, loops) = handle_cut(&graph, &mesh.positions, mesh.n_triangles());
+        cut = handles;
+        report.handle_loops = loops;
+    } else if closed {
+        if !open_closed(&graph, &mut cut) {
+            return Err(Error::ClosedComponent {
+                component: 0,
+                n_vertices: mesh.n_vertices(),
+                n_triangles: mesh.n_triangles(),
+            });
+        }
+        report.seam_paths = 1;
+    }
+    let opened = if cut.iter().any(|&c| c) {
+        cut_along(mesh, &graph, &cut)
+    } else {
+        CutMesh {
+            mesh: mesh.clone(),
+            origin: (0..mesh.n_vertices() as u32).collect(),
+        }
+    };
+    let mut pieces = Vec::new();
+    for part in split_components(&opened.mesh) {
+        let vertices: Vec<u32> = part
+            .vertices
+            .iter()
+            .map(|&v| opened.origin[v as usize])
+            .collect();
+        let piece = flatten_piece(
+            part.mesh,
+            vertices,
+            part.triangles,
+            options,
+            &graph,
+            &mut cut,
+            &mut report,
+        )?;
+        pieces.push(piece);
+    }
+    let any_cut = cut.iter().any(|&c| c);
+    report.cut_edges = cut.iter().filter(|&&c| c).count();
+    report.cut_length = cut
+        .iter()
+        .zip(&graph.length)
+        .filter(|(c, _)| **c)
+        .map(|(_, l)| l)
+        .sum();
+    report.pieces = pieces.len();
+    if any_cut {
+        for p in &mut pieces {
+            p.report.cut = Some(report.clone());
+        }
+    }
+    Ok(pieces)
+}
+
+/// Flattens one piece, adding seams while its refinement fails (see the module doc). Seams
+/// are recorded in `cut` (numbered as the component's `graph`) and counted in `report`.
+fn flatten_piece(
+    mut mesh: TriMesh,
+    mut vertices: Vec<u32>,
+    triangles: Vec<u32>,
+    options: &Options,
+    graph: &EdgeGraph,
+    cut: &mut [bool],
+    report: &mut CutReport,
+) -> Result<Piece, Error> {
+    let mut timings = Timings::default();
+    let mut retries = 0;
+    loop {
+        let mut opts = options.clone();
+        opts.refine.untangle = options.refine.untangle && retries == MAX_RETRIES;
+        let (uv, chart, t) = flatten_chart(&mesh, &opts)?;
+        timings.add(&t);
+        if retries == MAX_RETRIES || !refinement_failed(&chart) {
+            return Ok(Piece {
+                vertices,
+                triangles,
+                mesh,
+                uv,
+                report: chart,
+                timings,
+            });
+        }
+        // Seams from where the Tutte start collapses, while it does; one from the farthest
+        // vertex where it does not (but the map failed all the same).
+        let mut added = 0;
+        for _ in 0..MAX_SEAMS {
+            let loops = Topology::build(&mesh)?.boundary_loops().to_vec();
+            let target = tutte_collapsed(&mesh, &loops);
+            let collapsing = target.as_ref().is_some_and(|t| t.iter().any(|&c| c));
+            if !collapsing && added > 0 {
+                break;
+            }
+            let piece_graph = EdgeGraph::new(&mesh);
+            let mut seam = vec![false; piece_graph.n_edges()];
+            let target = target.as_deref().filter(|_| collapsing);
+            if outer_seam(&piece_graph, &mesh.positions, &loops, target, &mut seam).is_none() {
+                break;
+            }
+            for (e, _) in seam.iter().enumerate().filter(|(_, s)| **s) {
+                let [a, b] = piece_graph.ends[e];
+                if let Some(ce) = graph.edge_between(vertices[a as usize], vertices[b as usize]) {
+                    cut[ce as usize] = true;
+                }
+            }
+            let seamed = cut_along(&mesh, &piece_graph, &seam);
+            vertices = seamed
+                .origin
+                .iter()
+                .map(|&v| vertices[v as usize])
+                .collect();
+            mesh = seamed.mesh;
+            report.seam_paths += 1;
+            added += 1;
+            if !collapsing {
+                break;
+            }
+        }
+        if added == 0 {
+            return Ok(Piece {
+                vertices,
+                triangles,
+                mesh,
+                uv,
+                report: chart,
+                timings,
+            });
+        }
+        retries += 1;
+    }
+}
