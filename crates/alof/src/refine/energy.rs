@@ -204,6 +204,69 @@ pub fn local_step(energy: Energy, j: [[f64; 2]; 2]) -> ([[f64; 2]; 2], [[f64; 2]
     (r, wm)
 }
 
+/// One eigen-pair (λ, E) of a 2×2-Jacobian Hessian: eigenvalue and unit eigen-matrix.
+pub type Mode = (f64, [[f64; 2]; 2]);
+
+/// Gradient and projected Hessian of the symmetric Dirichlet density e(J) = ‖J‖²_F + ‖J⁻¹‖²_F
+/// with respect to J, for the projected Newton steps of [`super::slim::minimize`].
+///
+/// With J = U diag(σ₁, σ₂) Vᵀ and f(σ) = Σ_i (σ_i² + σ_i⁻²), f_i = ∂f/∂σ_i = 2 (σ_i − σ_i⁻³):
+/// ∂e/∂J = U diag(f₁, f₂) Vᵀ. The Hessian has the closed-form eigensystem of Smith, de Goes,
+/// Kim 2019 ("Analytic eigensystems for isotropic distortion energies"), with the eigenvectors
+/// E_k of unit Frobenius norm:
+/// - scalings E = U diag(1, 0) Vᵀ, U diag(0, 1) Vᵀ: λ = ∂²f/∂σ_i² = 2 + 6 σ_i⁻⁴ (f has no
+///   mixed term);
+/// - flip E = U [[0, 1], [1, 0]] Vᵀ / √2: λ = (f₁ − f₂)/(σ₁ − σ₂)
+///   = 2 + 2 (σ₁² + σ₁σ₂ + σ₂²)/(σ₁³σ₂³) > 0 (the quotient in a form without cancellation);
+/// - twist E = U [[0, −1], [1, 0]] Vᵀ / √2: λ = (f₁ + f₂)/(σ₁ + σ₂)
+///   = 2 − 2 (σ₁⁻³ + σ₂⁻³)/(σ₁ + σ₂), negative where the triangle is compressed; it is
+///   clamped to 0, which makes the Hessian positive semi-definite (projected Newton; the
+///   absolute value |λ| instead took more iterations in a trial: camelhead 29 → 35, face.obj
+///   38 → 47).
+///
+/// Returns (∂e/∂J, [(λ_k, E_k)]). σ is clamped to 1e-8 as in [`local_step`].
+pub fn newton_step(j: [[f64; 2]; 2]) -> ([[f64; 2]; 2], [Mode; 4]) {
+    let s = svd2(j);
+    let [s1, s2] = s.sigma.map(|x| x.max(1e-8));
+    let u = rotation(s.u_angle);
+    let v = rotation(s.v_angle);
+    let uv = |d: [[f64; 2]; 2]| -> [[f64; 2]; 2] {
+        // U d Vᵀ
+        let mut m = [[0.0; 2]; 2];
+        for a in 0..2 {
+            for b in 0..2 {
+                let mut acc = 0.0;
+                for k in 0..2 {
+                    for l in 0..2 {
+                        acc += u[a][k] * d[k][l] * v[b][l];
+                    }
+                }
+                m[a][b] = acc;
+            }
+        }
+        m
+    };
+    let f1 = 2.0 * (s1 - 1.0 / (s1 * s1 * s1));
+    let f2 = 2.0 * (s2 - 1.0 / (s2 * s2 * s2));
+    let grad = uv([[f1, 0.0], [0.0, f2]]);
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    let l_scale1 = 2.0 + 6.0 / (s1 * s1 * s1 * s1);
+    let l_scale2 = 2.0 + 6.0 / (s2 * s2 * s2 * s2);
+    let c3 = 1.0 / (s1 * s1 * s1 * s2 * s2 * s2);
+    let l_flip = 2.0 + 2.0 * (s1 * s1 + s1 * s2 + s2 * s2) * c3;
+    let inv3 = 1.0 / (s1 * s1 * s1) + 1.0 / (s2 * s2 * s2);
+    let l_twist = (2.0 - 2.0 * inv3 / (s1 + s2)).max(0.0);
+    (
+        grad,
+        [
+            (l_scale1, uv([[1.0, 0.0], [0.0, 0.0]])),
+            (l_scale2, uv([[0.0, 0.0], [0.0, 1.0]])),
+            (l_flip, uv([[0.0, h], [h, 0.0]])),
+            (l_twist, uv([[0.0, -h], [h, 0.0]])),
+        ],
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -275,5 +338,44 @@ mod tests {
         assert!((w[0][0] - 2.0).abs() < 1e-6 && (w[1][1] - 2.0).abs() < 1e-6);
         let (_, w) = local_step(Energy::SymmetricDirichlet, [[2.0, 0.0], [0.0, 2.0]]);
         assert!((w[0][0] * w[0][0] - 3.0 * 5.0 / 8.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn newton_step_matches_finite_differences_of_the_density() {
+        let e = |j: [[f64; 2]; 2]| density(Energy::SymmetricDirichlet, j);
+        let at = |j: [[f64; 2]; 2], a: usize, da: f64, b: usize, db: f64| {
+            let mut m = j;
+            m[a / 2][a % 2] += da;
+            m[b / 2][b % 2] += db;
+            e(m)
+        };
+        // Stretched (σ ≈ 1.8, 1.3: every eigenvalue positive, so nothing is clamped).
+        let j = [[1.5, 0.4], [-0.3, 1.4]];
+        let (grad, eig) = newton_step(j);
+        let h = 1e-4;
+        for a in 0..4 {
+            let fd = (at(j, a, h, 0, 0.0) - at(j, a, -h, 0, 0.0)) / (2.0 * h);
+            assert!((fd - grad[a / 2][a % 2]).abs() < 1e-6, "gradient {a}");
+            for b in 0..4 {
+                let fd = (at(j, a, h, b, h) - at(j, a, h, b, -h) - at(j, a, -h, b, h)
+                    + at(j, a, -h, b, -h))
+                    / (4.0 * h * h);
+                let hess: f64 = eig
+                    .iter()
+                    .map(|(l, m)| l * m[a / 2][a % 2] * m[b / 2][b % 2])
+                    .sum();
+                assert!((fd - hess).abs() < 1e-4 * (1.0 + hess.abs()), "H[{a}][{b}]");
+            }
+        }
+        // The eigenvectors are orthonormal (Frobenius inner product).
+        for (k, (_, p)) in eig.iter().enumerate() {
+            for (l, (_, q)) in eig.iter().enumerate() {
+                let dot: f64 = (0..4).map(|a| p[a / 2][a % 2] * q[a / 2][a % 2]).sum();
+                assert!((dot - if k == l { 1.0 } else { 0.0 }).abs() < 1e-12);
+            }
+        }
+        // Compressed: the twist eigenvalue would be negative and is clamped.
+        let (_, eig) = newton_step([[0.5, 0.0], [0.0, 0.4]]);
+        assert!(eig.iter().all(|(l, _)| *l >= 0.0) && eig[3].0 == 0.0);
     }
 }

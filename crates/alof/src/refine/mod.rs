@@ -287,6 +287,8 @@ fn minimize_and_score(
         max_iterations: options.max_iterations,
         tolerance: options.tolerance,
         refresh_every: if from_paper { 3 } else { 1 },
+        // SLIM then projected Newton from our own far starts; see `SlimOptions::newton_below`.
+        newton_below: if from_paper { 0.0 } else { 1e-2 },
     };
     let outcome = slim::minimize(positions, triangles, candidate, &slim_options)?;
     normalize(positions, triangles, candidate, false);

@@ -14,6 +14,29 @@
 //!    energy decreases. Every accepted map is therefore fold-free and the energy decreases
 //!    monotonically.
 //!
+//! Once a refreshed SLIM step lowers the energy by less than `newton_below` (relative), the
+//! remaining iterations are projected Newton steps on the symmetric Dirichlet energy (not in
+//! SLIM): the global step becomes (H + εI) d = −∇E, H = Σ_f A_f Gᵀ_f H_f G_f with H_f the
+//! per-triangle Hessian with respect to J_f, its negative eigenvalues clamped to 0
+//! ([`super::energy::newton_step`]), G_f the linear map x ↦ J_f. The matrix has the pattern of
+//! the SLIM system, so the same symbolic analysis serves both; the line search is the same, so
+//! fold-freeness and monotone decrease hold throughout. SLIM's proxy makes large progress from a
+//! far start (a Tutte map) but crawls near the optimum (camelhead: 40 of its 58 iterations
+//! gain less than 0.3% together), where the exact curvature gets further per step; see
+//! [`SlimOptions::newton_below`] for the measurements.
+//!
+//! Tried and not kept: an isotropic proxy, W_f replaced by w_f I with w_f² the mean of SLIM's
+//! two w_i² and the target moved to J − ∂e/∂J / (2 w_f²) so that the fixed point stays a
+//! stationary point of E (with the target R_f it would be one of a weighted ARAP energy). u and
+//! v then share one N×N matrix (factor flops 3.4e7 against 2.8e8 on camelhead, ~10 ms against
+//! ~25 ms per iteration, faer choosing its simplicial factorization there). Alone it needed
+//! more iterations for a slightly worse L² (camelhead 77 iterations, L² 1.39584; face.obj 43,
+//! L² 1.08735, L∞ 4.58); before Newton it was about as fast as SLIM on camelhead and face.obj
+//! but stalled on bifurcation.off's tube-like Tutte start (energy 2.3e4 after 100 iterations
+//! against 29 after 10 for SLIM, L² 105.7), where one scalar per triangle cannot express the
+//! strong anisotropy of the weights. The maximum (L∞ 8.7 on camelhead), geometric mean and
+//! harmonic mean (100 iterations, L² 1.47) of the w_i² were worse than the mean.
+//!
 //! Stops when the relative energy decrease of an iteration falls below `tolerance`, or after
 //! `max_iterations`. Optionally the weights and factor are refreshed only every
 //! `refresh_every` iterations (a lagged Newton proxy; see [`SlimOptions::refresh_every`]).
@@ -21,7 +44,7 @@
 use faer::Mat;
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 
-use super::energy::{Energy, Frames, local_step, total};
+use super::energy::{Energy, Frames, local_step, newton_step, total};
 use crate::Error;
 use crate::align::factor::{Factor, Symbolic, diagonal_positions};
 
@@ -40,6 +63,19 @@ pub struct SlimOptions {
     /// 167 → 83 ms, AcrossRiver 200 → 110 ms, same L²); from a Tutte start it gained nothing
     /// consistent (camelhead 1.9 → 1.0–2.0 s, face.obj 2.8 → 2.4–3.1 s), so 1 is used there.
     pub refresh_every: usize,
+    /// Switch to projected Newton steps (symmetric Dirichlet only) once a refreshed SLIM step
+    /// lowers the energy by less than this fraction; 0 = never (plain SLIM). Newton iterations
+    /// always refactor. Measured from a Tutte start (refine stage ms, iterations, L², L∞, on a
+    /// loaded 2-core machine; plain SLIM → 1e-2):
+    /// camelhead.off 1770 → 800 ms, 58 → 24, L² 1.39507 → 1.39495, L∞ 4.793 → 3.417;
+    /// face.obj 2299 → 1345 ms, 52 → 27, L² 1.08677 → 1.08629, L∞ 3.738 → 3.386;
+    /// hole_capsule.off 11 → 6 iterations, L² 1.11781 → 1.11774, L∞ 1.833 → 1.801;
+    /// bifurcation.off (100 iterations either way) 4566 → 4965 ms, L² 2.5397 → 2.3358,
+    /// L∞ 18.42 → 18.75. 1e-3 needed more iterations (camelhead 30, face.obj 30); switching
+    /// after the first step fewer on camelhead (21) but more on face.obj (29, 1764 ms).
+    /// From the paper's fold-free map it is not used: there it gave face_holes.off L∞
+    /// 1.2501 → 1.2520 (L² 1.00399 → 1.00398) and AcrossRiver.stl.gz 1.2139 → 1.2109.
+    pub newton_below: f64,
 }
 
 /// What [`minimize`] did.
@@ -218,6 +254,69 @@ impl System {
     }
 }
 
+impl System {
+    /// Fills the matrix H + εI and the right-hand side −∇E of a projected Newton step at `uv`
+    /// (symmetric Dirichlet): per triangle A_f Σ_k λ_k a_k a_kᵀ and −A_f g, where a_k = G_fᵀ E_k
+    /// and g = G_fᵀ ∂e/∂J over [u_a, u_b, u_c, v_a, v_b, v_c] ((G_fᵀ M)_{(r, i)} = Σ_c M_{r,c}
+    /// ∇φ_{i,c}); ε as in [`System::assemble`].
+    fn assemble_newton(
+        &mut self,
+        frames: &Frames,
+        triangles: &[[u32; 3]],
+        uv: &[[f64; 2]],
+        rhs: &mut [f64],
+    ) {
+        let vals = self.matrix.val_mut();
+        vals.iter_mut().for_each(|v| *v = 0.0);
+        rhs.iter_mut().for_each(|v| *v = 0.0);
+        for (f, t) in triangles.iter().enumerate() {
+            let area = frames.area[f];
+            if area == 0.0 {
+                continue;
+            }
+            let g = &frames.grad[f];
+            let j = frames.jacobian(f, t.map(|v| uv[v as usize]));
+            let (grad, eig) = newton_step(j);
+            let apply = |m: &[[f64; 2]; 2]| -> [f64; 6] {
+                std::array::from_fn(|p| {
+                    let (r, i) = (p / 3, p % 3);
+                    m[r][0] * g[i][0] + m[r][1] * g[i][1]
+                })
+            };
+            let mut local = [0.0f64; 36];
+            for (lambda, e) in &eig {
+                if *lambda == 0.0 {
+                    continue;
+                }
+                let a = apply(e);
+                let s = area * lambda;
+                for p in 0..6 {
+                    for q in 0..6 {
+                        local[p * 6 + q] += s * a[p] * a[q];
+                    }
+                }
+            }
+            let slots = &self.slots[f];
+            for k in 0..36 {
+                if slots[k] != u32::MAX {
+                    vals[slots[k] as usize] += local[k];
+                }
+            }
+            let d = dofs(*t, self.n);
+            let gx = apply(&grad);
+            for p in 0..6 {
+                rhs[d[p] as usize] -= area * gx[p];
+            }
+        }
+        let mean_diag =
+            self.diagonal.iter().map(|&k| vals[k]).sum::<f64>() / self.diagonal.len().max(1) as f64;
+        self.eps = 1e-9 * mean_diag.max(f64::MIN_POSITIVE);
+        for &k in &self.diagonal {
+            vals[k] += self.eps;
+        }
+    }
+}
+
 /// The global step's system, its pattern analysed once.
 struct Global {
     system: System,
@@ -227,6 +326,8 @@ struct Global {
     age: usize,
     /// Refresh every this many iterations (1 = every iteration: plain SLIM).
     refresh_every: usize,
+    /// Projected Newton steps instead of SLIM's (always refreshed).
+    newton: bool,
 }
 
 impl Global {
@@ -242,9 +343,13 @@ impl Global {
     ) -> Result<bool, Error> {
         let n = uv.len();
         let mut rhs = vec![0.0; 2 * n];
-        let refresh = self.factor.is_none() || self.age + 1 >= self.refresh_every;
-        self.system
-            .assemble(energy, frames, triangles, uv, &mut rhs, refresh);
+        let refresh = self.newton || self.factor.is_none() || self.age + 1 >= self.refresh_every;
+        if self.newton {
+            self.system.assemble_newton(frames, triangles, uv, &mut rhs);
+        } else {
+            self.system
+                .assemble(energy, frames, triangles, uv, &mut rhs, refresh);
+        }
         if refresh {
             self.factor = Some(Factor::new(
                 &self.symbolic,
@@ -258,8 +363,10 @@ impl Global {
         let factor = self.factor.as_ref().expect("factored above");
         let mut x = Mat::<f64>::from_fn(2 * n, 1, |i, _| rhs[i]);
         factor.solve_in_place(x.as_mut());
+        // SLIM solves for the new map x*, Newton for the step itself.
+        let from = if self.newton { 0.0 } else { 1.0 };
         for v in 0..n {
-            dir[v] = [x[(v, 0)] - uv[v][0], x[(n + v, 0)] - uv[v][1]];
+            dir[v] = [x[(v, 0)] - from * uv[v][0], x[(n + v, 0)] - from * uv[v][1]];
         }
         Ok(refresh)
     }
@@ -346,7 +453,9 @@ pub fn minimize(
         factor: None,
         age: 0,
         refresh_every,
+        newton: false,
     };
+    let newton_allowed = options.energy == Energy::SymmetricDirichlet && options.newton_below > 0.0;
     let mut dir = vec![[0.0; 2]; n];
     let mut trial = uv.to_vec();
     let mut iterations = 0;
@@ -378,6 +487,12 @@ pub fn minimize(
         energy = new_energy;
         iterations += 1;
         history.push(energy / area);
+        if newton_allowed && refreshed && !global.newton && decrease < options.newton_below {
+            // SLIM slows down: Newton from here on (the tolerance is checked on Newton steps).
+            global.newton = true;
+            global.expire();
+            continue;
+        }
         if decrease < options.tolerance {
             // A step with stale weights may just be poor: stop only on a fresh one.
             if refreshed {
