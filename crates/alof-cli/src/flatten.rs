@@ -225,7 +225,8 @@ pub fn emit_report(report: &Report, solve: &SolveArgs, progress: &Progress) -> R
 }
 
 /// Writes the OBJ: every input vertex (`v`, full precision, the user's numbering), one `vt` per
-/// cleaned vertex, one face per kept triangle `f v/vt` in the input's face order.
+/// vertex of the output mesh (cleaned, then cut along seams), one face per kept triangle
+/// `f v/vt` in the input's face order.
 pub fn write_result(
     raw: &RawMesh,
     result: &Parameterization,
@@ -248,8 +249,8 @@ pub fn write_result(
     }
     let comment = format!(
         "alof {} — UV parameterization of {name}\n\
-         v: the input's {} vertices in its own order; vt: one per vertex of the cleaned mesh; \
-         f: the {} kept triangles in input face order",
+         v: the input's {} vertices in its own order; vt: one per vertex of the cleaned mesh \
+         (one per side of a seam); f: the {} kept triangles in input face order",
         env!("CARGO_PKG_VERSION"),
         raw.positions.len(),
         faces.len()

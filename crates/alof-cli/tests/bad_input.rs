@@ -724,7 +724,11 @@ fn closed_mesh() {
     let tetra = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 1 4 3\n";
     // By default a closed component is cut open along a path of edges and flattened.
     let r = succeeds(&dir, "closed_cut.obj", tetra.as_bytes(), &[]);
-    assert!(r.stdout.contains("1 component cut open (1 closed"), "{}", r.stdout);
+    assert!(
+        r.stdout.contains("1 component cut open (1 closed"),
+        "{}",
+        r.stdout
+    );
     assert_eq!(r.faces, 4);
     // Without cutting it is an error naming the component.
     fails(

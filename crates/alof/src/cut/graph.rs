@@ -106,17 +106,23 @@ impl EdgeGraph {
     /// Boundary loops, counted as connected sets of boundary edges (on a manifold mesh each
     /// boundary vertex has exactly two boundary edges, so these are disjoint cycles).
     pub fn n_boundary_loops(&self) -> usize {
+        self.boundary_loop_sizes().len()
+    }
+
+    /// The number of vertices of each boundary loop, in order of their smallest edge.
+    pub fn boundary_loop_sizes(&self) -> Vec<usize> {
         let mut seen = vec![false; self.n_vertices()];
-        let mut loops = 0;
+        let mut sizes = Vec::new();
         for e in 0..self.n_edges() as u32 {
             let start = self.ends[e as usize][0];
             if !self.is_boundary(e) || seen[start as usize] {
                 continue;
             }
-            loops += 1;
+            let mut size = 0;
             let mut stack = vec![start];
             seen[start as usize] = true;
             while let Some(v) = stack.pop() {
+                size += 1;
                 for &(w, f) in self.neighbours(v) {
                     if self.is_boundary(f) && !seen[w as usize] {
                         seen[w as usize] = true;
@@ -124,8 +130,9 @@ impl EdgeGraph {
                     }
                 }
             }
+            sizes.push(size);
         }
-        loops
+        sizes
     }
 
     /// The edge between `a` and `b`, if any.

@@ -20,7 +20,7 @@
 
 use super::graph::EdgeGraph;
 use super::handles::{genus, handle_cut};
-use super::{CutMesh, CutReport, cut_along, open_closed, outer_seam, tutte_collapsed};
+use super::{CutReport, cut_along, open_closed, outer_seam, tutte_collapsed};
 use crate::Error;
 use crate::mesh::{Topology, TriMesh, split_components};
 use crate::pipeline::{ChartReport, Options, Timings, flatten_chart, is_slit_of_dropped_faces};
@@ -68,38 +68,66 @@ fn refinement_failed(report: &ChartReport) -> bool {
 /// [`Error::ClosedComponent`].
 pub fn flatten_component(mesh: &TriMesh, options: &Options) -> Result<Vec<Piece>, Error> {
     let graph = EdgeGraph::new(mesh);
-    let closed = Topology::build(mesh)?
-        .boundary_loops()
-        .iter()
-        .all(|lp| is_slit_of_dropped_faces(&mesh.positions, lp));
+    let loop_sizes = graph.boundary_loop_sizes();
+    // Closed: no loop, or only slits of dropped zero-area faces (at most 4 vertices each).
+    let closed = loop_sizes.iter().all(|&n| n <= 4)
+        && Topology::build(mesh)?
+            .boundary_loops()
+            .iter()
+            .all(|lp| is_slit_of_dropped_faces(&mesh.positions, lp));
     let mut report = CutReport {
         genus: genus(&graph, mesh.n_triangles()).unwrap_or(0),
         closed,
         ..CutReport::default()
     };
+    let identity = |n: usize| (0..n as u32).collect::<Vec<u32>>();
+    if report.genus == 0 && !closed {
+        // The common case: nothing to cut unless the map fails. The edge graph is rebuilt
+        // then; it is not kept through the factorization, where memory peaks.
+        drop(graph);
+        let mut opts = options.clone();
+        opts.refine.untangle = false;
+        let first = flatten_chart(mesh, &opts)?;
+        if !refinement_failed(&first.1) {
+            let (uv, report, timings) = first;
+            return Ok(vec![Piece {
+                vertices: identity(mesh.n_vertices()),
+                triangles: identity(mesh.n_triangles()),
+                mesh: mesh.clone(),
+                uv,
+                report,
+                timings,
+            }]);
+        }
+        let graph = EdgeGraph::new(mesh);
+        let mut cut = vec![false; graph.n_edges()];
+        let piece = flatten_piece(
+            mesh.clone(),
+            identity(mesh.n_vertices()),
+            identity(mesh.n_triangles()),
+            options,
+            Some(first),
+            &graph,
+            &mut cut,
+            &mut report,
+        )?;
+        return Ok(finish(vec![piece], &graph, &cut, report));
+    }
     let mut cut = vec![false; graph.n_edges()];
     if report.genus > 0 {
         let (handles, loops) = handle_cut(&graph, &mesh.positions, mesh.n_triangles());
         cut = handles;
         report.handle_loops = loops;
-    } else if closed {
-        if !open_closed(&graph, &mut cut) {
-            return Err(Error::ClosedComponent {
-                component: 0,
-                n_vertices: mesh.n_vertices(),
-                n_triangles: mesh.n_triangles(),
-            });
-        }
+    } else if !open_closed(&graph, &mut cut) {
+        return Err(Error::ClosedComponent {
+            component: 0,
+            n_vertices: mesh.n_vertices(),
+            n_triangles: mesh.n_triangles(),
+        });
+    } else {
         report.seam_paths = 1;
     }
-    let opened = if cut.iter().any(|&c| c) {
-        cut_along(mesh, &graph, &cut)
-    } else {
-        CutMesh {
-            mesh: mesh.clone(),
-            origin: (0..mesh.n_vertices() as u32).collect(),
-        }
-    };
+    let opened = cut_along(mesh, &graph, &cut);
     let mut pieces = Vec::new();
     for part in split_components(&opened.mesh) {
         let vertices: Vec<u32> = part
@@ -112,13 +140,24 @@ pub fn flatten_component(mesh: &TriMesh, options: &Options) -> Result<Vec<Piece>
             vertices,
             part.triangles,
             options,
+            None,
             &graph,
             &mut cut,
             &mut report,
         )?;
         pieces.push(piece);
     }
-    let any_cut = cut.iter().any(|&c| c);
+    Ok(finish(pieces, &graph, &cut, report))
+}
+
+/// Completes the report with the cut's size and attaches it to every piece (where anything
+/// was cut).
+fn finish(
+    mut pieces: Vec<Piece>,
+    graph: &EdgeGraph,
+    cut: &[bool],
+    mut report: CutReport,
+) -> Vec<Piece> {
     report.cut_edges = cut.iter().filter(|&&c| c).count();
     report.cut_length = cut
         .iter()
@@ -127,21 +166,23 @@ pub fn flatten_component(mesh: &TriMesh, options: &Options) -> Result<Vec<Piece>
         .map(|(_, l)| l)
         .sum();
     report.pieces = pieces.len();
-    if any_cut {
+    if report.cut_edges > 0 {
         for p in &mut pieces {
             p.report.cut = Some(report.clone());
         }
     }
-    Ok(pieces)
+    pieces
 }
 
 /// Flattens one piece, adding seams while its refinement fails (see the module doc). Seams
 /// are recorded in `cut` (numbered as the component's `graph`) and counted in `report`.
+#[allow(clippy::too_many_arguments)]
 fn flatten_piece(
     mut mesh: TriMesh,
     mut vertices: Vec<u32>,
     triangles: Vec<u32>,
     options: &Options,
+    mut first: Option<(Vec<[f64; 2]>, ChartReport, Timings)>,
     graph: &EdgeGraph,
     cut: &mut [bool],
     report: &mut CutReport,
@@ -151,7 +192,10 @@ fn flatten_piece(
     loop {
         let mut opts = options.clone();
         opts.refine.untangle = options.refine.untangle && retries == MAX_RETRIES;
-        let (uv, chart, t) = flatten_chart(&mesh, &opts)?;
+        let (uv, chart, t) = match first.take() {
+            Some(done) => done,
+            None => flatten_chart(&mesh, &opts)?,
+        };
         timings.add(&t);
         if retries == MAX_RETRIES || !refinement_failed(&chart) {
             return Ok(Piece {
