@@ -106,6 +106,10 @@ pub struct SolveArgs {
     /// fails (ignored with --raw).
     #[arg(long, value_enum, default_value_t = CutArg::Auto)]
     pub cut: CutArg,
+    /// Let the refinement move the boundary across itself (faster, and a lower L² where the
+    /// map wants to overlap; by default each step stops short of a boundary contact).
+    #[arg(long)]
+    pub allow_overlaps: bool,
     /// Maximum refinement iterations.
     #[arg(long, default_value_t = 100)]
     pub max_iterations: usize,

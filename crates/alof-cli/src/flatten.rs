@@ -73,6 +73,7 @@ pub fn options(solve: &SolveArgs) -> Options {
     };
     refine.max_iterations = solve.max_iterations;
     refine.tolerance = solve.refine_tolerance;
+    refine.prevent_overlaps = !solve.allow_overlaps;
     options.refine = refine;
     options
 }

@@ -71,6 +71,7 @@ pub struct RefineJson {
     energy_start: Option<f64>,
     energy_end: Option<f64>,
     failure: Option<String>,
+    overlaps_prevented: bool,
     before: DistortionJson,
 }
 
@@ -92,6 +93,7 @@ impl From<&RefineReport> for RefineJson {
             energy_start: r.energy_history.first().copied(),
             energy_end: r.energy_history.last().copied(),
             failure: r.failure.clone(),
+            overlaps_prevented: r.overlaps_prevented,
             before: (&r.before).into(),
         }
     }
@@ -457,9 +459,14 @@ impl Report {
                     (Some(a), Some(b)) => format!(", energy per area {a:.6e} -> {b:.6e}"),
                     _ => String::new(),
                 };
+                let overlaps = if r.overlaps_prevented {
+                    ", overlaps prevented"
+                } else {
+                    ""
+                };
                 let _ = writeln!(
                     s,
-                    "  refine     {}, {}{energy}",
+                    "  refine     {}, {}{energy}{overlaps}",
                     r.path,
                     plural(r.iterations, "iteration"),
                 );
@@ -475,9 +482,14 @@ impl Report {
                     })
                 })
                 .count();
+            let prevented = self
+                .charts
+                .iter()
+                .filter(|c| c.refine.as_ref().is_some_and(|r| r.overlaps_prevented))
+                .count();
             let _ = writeln!(
                 s,
-                "  refine     {refined} of {} refined (see --json)",
+                "  refine     {refined} of {} refined, overlaps prevented on {prevented} (see --json)",
                 plural(self.charts.len(), "chart")
             );
         }

@@ -196,3 +196,38 @@ fn mesh_without_vt_is_bad_input() {
     assert_eq!(alof(&["metrics", path_str(&off)]).status.code(), Some(1));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `flatten` keeps hole_capsule.off's map free of overlaps by default (the refinement stops
+/// each step short of a boundary contact), and `--allow-overlaps` lets it overlap; `metrics`
+/// scores both and the summary says which.
+#[test]
+fn flatten_prevents_overlaps_unless_allowed() {
+    let Some(dir) = shared_meshes() else { return };
+    let out = scratch("allow-overlaps");
+    let input = dir.join("hole_capsule.off");
+    let mut counts = Vec::new();
+    for (name, extra) in [
+        ("default.obj", None),
+        ("allowed.obj", Some("--allow-overlaps")),
+    ] {
+        let obj = out.join(name);
+        let mut args = vec!["flatten", path_str(&input), "-o", path_str(&obj)];
+        args.extend(extra);
+        let run = ok(alof(&args));
+        let stdout = String::from_utf8_lossy(&run.stdout).into_owned();
+        assert_eq!(
+            stdout.contains("overlaps prevented"),
+            extra.is_none(),
+            "{stdout}"
+        );
+        let m = metrics(&out, &obj, &format!("{name}.json"));
+        let o = &m["overlap"];
+        counts.push(
+            o["overlapping_pairs"].as_u64().unwrap()
+                + o["boundary_intersections"].as_u64().unwrap(),
+        );
+        assert_eq!(m["distortion"]["flipped"].as_u64(), Some(0));
+    }
+    assert_eq!(counts[0], 0, "{counts:?}");
+    assert!(counts[1] > 0, "{counts:?}");
+}

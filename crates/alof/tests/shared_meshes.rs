@@ -83,6 +83,19 @@ fn every_shared_mesh_is_parameterized_or_rejected_clearly() {
                     r.uv.iter().all(|p| p[0].is_finite() && p[1].is_finite()),
                     "{name}"
                 );
+                // Where every chart was refined with the boundary-contact bound from an
+                // overlap-free start, the output has no overlap at all.
+                if r.charts
+                    .iter()
+                    .all(|c| c.refine.as_ref().is_some_and(|f| f.overlaps_prevented))
+                {
+                    let o = alof::metrics::overlaps(&r.uv, &r.mesh.mesh.triangles);
+                    assert_eq!(
+                        (o.overlapping_pairs, o.boundary_intersections),
+                        (0, 0),
+                        "{name}: overlaps"
+                    );
+                }
                 for c in &r.charts {
                     let scale = c.mean_diag_b;
                     assert!(
@@ -178,4 +191,34 @@ fn motorbike_handles_are_cut_and_every_chart_is_fold_free() {
     genera.sort_unstable();
     assert_eq!(genera, [1, 1, 1, 3, 3, 13]);
     assert!(d.l2 < 1.2, "L2 {}", d.l2);
+}
+
+/// hole_capsule.off: refined from its Tutte start without the boundary-contact bound its map
+/// overlaps itself (6 triangle pairs, 2 boundary intersections measured); with it (the
+/// default), not at all.
+#[test]
+fn the_contact_bound_removes_the_overlaps_of_hole_capsule() {
+    let Some(dir) = corpus() else { return };
+    let raw = alof::io::read_path(&dir.join("hole_capsule.off")).unwrap();
+    let count = |prevent: bool| {
+        let mut options = Options::default();
+        options.refine.prevent_overlaps = prevent;
+        let r = parameterize(&raw, &options).unwrap();
+        assert_eq!((r.distortion.flipped, r.distortion.zero_area), (0, 0));
+        let o = alof::metrics::overlaps(&r.uv, &r.mesh.mesh.triangles);
+        let prevented = r.charts[0].refine.as_ref().unwrap().overlaps_prevented;
+        (
+            o.overlapping_pairs + o.boundary_intersections,
+            prevented,
+            r.distortion.l2,
+        )
+    };
+    let (free, free_flag, free_l2) = count(false);
+    let (bounded, flag, l2) = count(true);
+    assert!(free > 0 && !free_flag, "{free} {free_flag}");
+    assert_eq!((bounded, flag), (0, true));
+    assert!(
+        l2 <= free_l2 * alof::refine::OVERLAP_PRICE,
+        "{l2} vs {free_l2}"
+    );
 }

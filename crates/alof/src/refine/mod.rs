@@ -24,6 +24,7 @@
 //! self-intersections) while refining — they are not excluded, and are counted by the overlap
 //! check of the metrics.
 
+pub mod collide;
 pub mod energy;
 pub mod slim;
 pub mod tutte;
@@ -70,6 +71,11 @@ pub struct RefineOptions {
     /// one more seam, which costs less than an untangling that fails (2 s on
     /// human_neutral.obj).
     pub untangle: bool,
+    /// Keep a globally injective start globally injective (default true): each step also
+    /// stops short of the first contact between a boundary vertex and a boundary edge
+    /// ([`collide`]). Applied where the start has no overlap and no boundary intersection
+    /// ([`crate::metrics::overlaps`]), which a Tutte start never has.
+    pub prevent_overlaps: bool,
 }
 
 impl Default for RefineOptions {
@@ -81,6 +87,7 @@ impl Default for RefineOptions {
             skip_below_l2: 1.001,
             tolerance: 1e-5,
             untangle: true,
+            prevent_overlaps: true,
         }
     }
 }
@@ -120,6 +127,9 @@ pub struct RefineReport {
     pub before: Distortion,
     /// Why the refinement failed, for [`RefinePath::Failed`].
     pub failure: Option<String>,
+    /// The kept map was refined with the boundary-contact bound from an overlap-free start,
+    /// so it has no overlap either ([`RefineOptions::prevent_overlaps`]).
+    pub overlaps_prevented: bool,
 }
 
 /// Refines one chart's map in place (UVs in surface units, one per vertex); `loops` are the
@@ -139,6 +149,7 @@ pub fn refine_chart(
         energy_history: Vec::new(),
         before,
         failure: None,
+        overlaps_prevented: false,
     };
     if options.mode == RefineMode::Off {
         return Ok(report);
@@ -146,6 +157,7 @@ pub fn refine_chart(
     if let Err(e) = refine_into(positions, triangles, loops, uv, options, &mut report) {
         report.path = RefinePath::Failed;
         report.failure = Some(e.to_string());
+        report.overlaps_prevented = false;
     }
     Ok(report)
 }
@@ -258,6 +270,10 @@ fn refine_into(
     Ok(())
 }
 
+/// How much lower the L² of a map refined without the boundary-contact bound must be (as a
+/// factor) for it to be kept over the overlap-free map, where the latter stalled at a contact.
+pub const OVERLAP_PRICE: f64 = 1.05;
+
 /// No flipped and no zero-area triangle.
 fn valid(d: &Distortion) -> bool {
     d.flipped == 0 && d.zero_area == 0
@@ -289,9 +305,37 @@ fn minimize_and_score(
         refresh_every: if from_paper { 3 } else { 1 },
         // SLIM then projected Newton from our own far starts; see `SlimOptions::newton_below`.
         newton_below: if from_paper { 0.0 } else { 1e-2 },
+        prevent_overlaps: options.prevent_overlaps && {
+            let o = crate::metrics::overlaps(candidate, triangles);
+            o.overlapping_pairs == 0 && o.boundary_intersections == 0
+        },
     };
-    let outcome = slim::minimize(positions, triangles, candidate, &slim_options)?;
+    let start = slim_options.prevent_overlaps.then(|| candidate.to_vec());
+    let mut outcome = slim::minimize(positions, triangles, candidate, &slim_options)?;
     normalize(positions, triangles, candidate, false);
+    report.overlaps_prevented = slim_options.prevent_overlaps;
+    if let Some(mut free) = start.filter(|_| outcome.stalled_at_contact) {
+        // Pressed against itself: the overlap-free optimum may be far worse than the free
+        // one (42400-IDGH.stl after its handles are cut: L² 20.0 against 1.067). Refine
+        // without the contact bound too and keep that map where its L² is lower by more than
+        // the factor OVERLAP_PRICE. Measured: bun_zipper.ply 1.1624 overlap-free against 1.1380
+        // with 18 overlapping pairs (the overlap-free map is kept); bifurcation.off 4.70
+        // against 1.2559 with 10,698 pairs and 42400-IDGH.stl 20.4 against 1.0668 with 992
+        // (the free map is kept: without a barrier term in the energy the bounded iteration
+        // presses the boundary against itself and stalls).
+        let free_options = slim::SlimOptions {
+            prevent_overlaps: false,
+            ..slim_options
+        };
+        let free_outcome = slim::minimize(positions, triangles, &mut free, &free_options)?;
+        normalize(positions, triangles, &mut free, false);
+        let l2 = |uv: &[[f64; 2]]| distortion(positions, triangles, uv, triangles).l2;
+        if l2(&free) * OVERLAP_PRICE < l2(candidate) {
+            candidate.copy_from_slice(&free);
+            outcome = free_outcome;
+            report.overlaps_prevented = false;
+        }
+    }
     report.iterations = outcome.iterations;
     report.energy_history = outcome.energy_history;
     Ok(distortion(positions, triangles, candidate, triangles))

@@ -14,6 +14,10 @@
 //!    energy decreases. Every accepted map is therefore fold-free and the energy decreases
 //!    monotonically.
 //!
+//! With `prevent_overlaps`, t_max is also bounded by the first contact of a boundary vertex
+//! with a boundary edge ([`super::collide`]): from a globally injective start (a Tutte map)
+//! every accepted map is then globally injective too.
+//!
 //! Once a refreshed SLIM step lowers the energy by less than `newton_below` (relative), the
 //! remaining iterations are projected Newton steps on the symmetric Dirichlet energy (not in
 //! SLIM): the global step becomes (H + εI) d = −∇E, H = Σ_f A_f Gᵀ_f H_f G_f with H_f the
@@ -76,6 +80,10 @@ pub struct SlimOptions {
     /// From the paper's fold-free map it is not used: there it gave face_holes.off L∞
     /// 1.2501 → 1.2520 (L² 1.00399 → 1.00398) and AcrossRiver.stl.gz 1.2139 → 1.2109.
     pub newton_below: f64,
+    /// Also bound each step before the first contact of a boundary vertex with a boundary
+    /// edge ([`super::collide`]), so that a globally injective start stays globally
+    /// injective (no overlaps, no boundary self-intersection).
+    pub prevent_overlaps: bool,
 }
 
 /// What [`minimize`] did.
@@ -85,6 +93,11 @@ pub struct SlimOutcome {
     pub iterations: usize,
     /// Energy per unit area after each iteration, starting with the initial map's.
     pub energy_history: Vec<f64>,
+    /// Iterations whose step was bounded by a boundary contact (with `prevent_overlaps`).
+    pub contact_limited: usize,
+    /// The iteration ended because no step short of a boundary contact lowered the energy:
+    /// the map is pressed against itself and can go no further without overlapping.
+    pub stalled_at_contact: bool,
 }
 
 /// The 2N×2N system's fixed pattern and, for every triangle, where its 6×6 local matrix goes.
@@ -456,12 +469,25 @@ pub fn minimize(
         newton: false,
     };
     let newton_allowed = options.energy == Energy::SymmetricDirichlet && options.newton_below > 0.0;
+    let boundary = options
+        .prevent_overlaps
+        .then(|| super::collide::Boundary::new(triangles));
     let mut dir = vec![[0.0; 2]; n];
     let mut trial = uv.to_vec();
     let mut iterations = 0;
+    let mut stalled_at_contact = false;
+    let mut contact_limited = 0;
     for _ in 0..options.max_iterations {
         let refreshed = global.solve(options.energy, &frames, triangles, uv, &mut dir)?;
-        let t_max = max_injective_step(triangles, uv, &dir);
+        let mut t_max = max_injective_step(triangles, uv, &dir);
+        let mut contact_bound = false;
+        if let Some(b) = &boundary {
+            // Only contacts before the first trial step (at most 1 = 0.8 · 1.25) matter.
+            let t_contact = b.first_contact(uv, &dir, t_max.min(1.25));
+            contact_bound = t_contact < t_max;
+            contact_limited += usize::from(contact_bound);
+            t_max = t_max.min(t_contact);
+        }
         let mut t = (0.8 * t_max).min(1.0);
         let mut accepted = None;
         for _ in 0..40 {
@@ -477,6 +503,7 @@ pub fn minimize(
         }
         let Some(new_energy) = accepted else {
             if refreshed {
+                stalled_at_contact = contact_bound;
                 break;
             }
             global.expire();
@@ -493,7 +520,7 @@ pub fn minimize(
             global.expire();
             continue;
         }
-        if decrease < options.tolerance {
+        if decrease < options.tolerance && !contact_bound {
             // A step with stale weights may just be poor: stop only on a fresh one.
             if refreshed {
                 break;
@@ -504,6 +531,8 @@ pub fn minimize(
     Ok(SlimOutcome {
         iterations,
         energy_history: history,
+        contact_limited,
+        stalled_at_contact,
     })
 }
 

@@ -1,0 +1,302 @@
+//! Continuous collision detection of the UV boundary: the largest step along a direction
+//! before a boundary vertex touches a boundary edge it is not on (beyond the paper; the
+//! boundary part of the injective line search of Smith & Schaefer 2015).
+//!
+//! Why it is enough: a fold-free map whose boundary loops are disjoint simple curves, each
+//! hole inside the outer loop, is globally injective. Along a line-search path
+//! x(t) = x + t·d the map stays fold-free below the flip bound
+//! ([`super::slim::max_injective_step`]); in the plane two moving segments first meet where an
+//! end point of one touches the other, so if no boundary vertex touches a non-incident
+//! boundary edge for t' ∈ [0, t], the boundary stays simple and the map injective. For one
+//! vertex p and edge (a, b), contact needs collinearity
+//! f(t) = (e + t·de) × (w + t·dw) = 0 with e = b − a, w = p − a (a quadratic in t), and the
+//! projection s = (w·e)/(e·e) at that root in [0, 1].
+//!
+//! A vertex is kept 1e-6 of the map's extent off every edge (1000× the overlap tolerance of
+//! [`crate::metrics::overlaps`]): without that margin, steps that stop at 0.8 of the contact
+//! time approach it geometrically and rounding let a vertex of bifurcation.off through.
+//!
+//! Broad phase: a uniform grid over the swept boxes of the boundary edges for t ∈ [0, t_cap].
+
+use std::collections::HashMap;
+
+/// The boundary of a chart's triangles: edges with one triangle, and their vertices.
+#[derive(Clone, Debug)]
+pub struct Boundary {
+    edges: Vec<[u32; 2]>,
+    vertices: Vec<u32>,
+}
+
+impl Boundary {
+    /// The boundary edges (each with exactly one triangle) of `triangles`.
+    pub fn new(triangles: &[[u32; 3]]) -> Boundary {
+        let mut count: HashMap<(u32, u32), u32> = HashMap::with_capacity(3 * triangles.len());
+        for t in triangles {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                *count.entry((a.min(b), a.max(b))).or_insert(0) += 1;
+            }
+        }
+        let mut edges: Vec<[u32; 2]> = count
+            .into_iter()
+            .filter(|&(_, c)| c == 1)
+            .map(|((a, b), _)| [a, b])
+            .collect();
+        edges.sort_unstable();
+        let mut vertices: Vec<u32> = edges.iter().flatten().copied().collect();
+        vertices.sort_unstable();
+        vertices.dedup();
+        Boundary { edges, vertices }
+    }
+
+    /// Number of boundary edges.
+    pub fn n_edges(&self) -> usize {
+        self.edges.len()
+    }
+
+    /// Smallest t ∈ (0, t_cap] at which a boundary vertex of `uv + t·dir` touches a boundary
+    /// edge it is not an end of; infinity when there is none up to `t_cap`.
+    pub fn first_contact(&self, uv: &[[f64; 2]], dir: &[[f64; 2]], t_cap: f64) -> f64 {
+        if self.edges.is_empty() || t_cap.is_nan() || t_cap <= 0.0 {
+            return f64::INFINITY;
+        }
+        let at = |v: u32, t: f64| {
+            let (p, d) = (uv[v as usize], dir[v as usize]);
+            [p[0] + t * d[0], p[1] + t * d[1]]
+        };
+        let swept = |vs: &[u32]| {
+            let mut lo = [f64::INFINITY; 2];
+            let mut hi = [f64::NEG_INFINITY; 2];
+            for &v in vs {
+                for q in [at(v, 0.0), at(v, t_cap)] {
+                    for k in 0..2 {
+                        lo[k] = lo[k].min(q[k]);
+                        hi[k] = hi[k].max(q[k]);
+                    }
+                }
+            }
+            (lo, hi)
+        };
+        let boxes: Vec<([f64; 2], [f64; 2])> = self.edges.iter().map(|e| swept(e)).collect();
+        let mut lo = [f64::INFINITY; 2];
+        let mut hi = [f64::NEG_INFINITY; 2];
+        let mut mean = 0.0;
+        for (bl, bh) in &boxes {
+            for k in 0..2 {
+                lo[k] = lo[k].min(bl[k]);
+                hi[k] = hi[k].max(bh[k]);
+            }
+            mean += (bh[0] - bl[0]).max(bh[1] - bl[1]);
+        }
+        mean /= boxes.len() as f64;
+        let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+        if !(extent.is_finite() && extent > 0.0) {
+            return f64::INFINITY;
+        }
+        // 1000 times the overlap tolerance of the metrics (1e-9 of the extent).
+        let margin = 1e-6 * extent;
+        // Cells about the size of a swept edge, at most 4 per edge along each axis.
+        let max_side = (2.0 * (boxes.len() as f64).sqrt()).max(1.0);
+        let h = mean.max(extent / max_side).max(f64::MIN_POSITIVE);
+        let nx = (((hi[0] - lo[0]) / h) as usize + 1).max(1);
+        let ny = (((hi[1] - lo[1]) / h) as usize + 1).max(1);
+        let cell = |x: f64, k: usize, n: usize| (((x - lo[k]) / h) as usize).min(n - 1);
+        let mut start = vec![0u32; nx * ny + 1];
+        let range = |b: &([f64; 2], [f64; 2])| {
+            (
+                cell(b.0[0], 0, nx),
+                cell(b.1[0], 0, nx),
+                cell(b.0[1], 1, ny),
+                cell(b.1[1], 1, ny),
+            )
+        };
+        for b in &boxes {
+            let (x0, x1, y0, y1) = range(b);
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    start[y * nx + x + 1] += 1;
+                }
+            }
+        }
+        for i in 0..nx * ny {
+            start[i + 1] += start[i];
+        }
+        let mut fill = start.clone();
+        let mut items = vec![0u32; start[nx * ny] as usize];
+        for (e, b) in boxes.iter().enumerate() {
+            let (x0, x1, y0, y1) = range(b);
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    items[fill[y * nx + x] as usize] = e as u32;
+                    fill[y * nx + x] += 1;
+                }
+            }
+        }
+        let mut seen = vec![u32::MAX; self.edges.len()];
+        let mut best = f64::INFINITY;
+        for (i, &v) in self.vertices.iter().enumerate() {
+            let vb = swept(&[v]);
+            if vb.1[0] < lo[0] || vb.0[0] > hi[0] || vb.1[1] < lo[1] || vb.0[1] > hi[1] {
+                continue;
+            }
+            let (x0, x1, y0, y1) = range(&vb);
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    let c = y * nx + x;
+                    for &e in &items[start[c] as usize..start[c + 1] as usize] {
+                        if seen[e as usize] == i as u32 {
+                            continue;
+                        }
+                        seen[e as usize] = i as u32;
+                        let [a, b] = self.edges[e as usize];
+                        if a == v || b == v {
+                            continue;
+                        }
+                        let (eb, vbx) = (&boxes[e as usize], &vb);
+                        if vbx.1[0] < eb.0[0]
+                            || vbx.0[0] > eb.1[0]
+                            || vbx.1[1] < eb.0[1]
+                            || vbx.0[1] > eb.1[1]
+                        {
+                            continue;
+                        }
+                        if let Some(t) = contact(uv, dir, v, a, b, t_cap.min(best), margin) {
+                            best = best.min(t);
+                        }
+                    }
+                }
+            }
+        }
+        best
+    }
+}
+
+/// Smallest t ∈ [0, t_cap] where vertex `p` comes within `margin` of the line of segment
+/// (a, b) of `uv + t·dir`, at a point of the segment (projection s ∈ [0, 1]). The margin
+/// (measured at t = 0: f(t) = ±margin·|e₀|, at most half the present distance) keeps a vertex
+/// off the edge by more than rounding, so that no step ends a hair across it.
+fn contact(
+    uv: &[[f64; 2]],
+    dir: &[[f64; 2]],
+    p: u32,
+    a: u32,
+    b: u32,
+    t_cap: f64,
+    margin: f64,
+) -> Option<f64> {
+    let sub = |x: [f64; 2], y: [f64; 2]| [x[0] - y[0], x[1] - y[1]];
+    let cross = |x: [f64; 2], y: [f64; 2]| x[0] * y[1] - x[1] * y[0];
+    let (pa, pb, pp) = (uv[a as usize], uv[b as usize], uv[p as usize]);
+    let (da, db, dp) = (dir[a as usize], dir[b as usize], dir[p as usize]);
+    let (e, de) = (sub(pb, pa), sub(db, da));
+    let (w, dw) = (sub(pp, pa), sub(dp, da));
+    let on_segment = |t: f64| {
+        let et = [e[0] + t * de[0], e[1] + t * de[1]];
+        let wt = [w[0] + t * dw[0], w[1] + t * dw[1]];
+        let ee = et[0] * et[0] + et[1] * et[1];
+        let s = (wt[0] * et[0] + wt[1] * et[1]) / ee;
+        ee > 0.0 && (-1e-9..=1.0 + 1e-9).contains(&s)
+    };
+    let f0 = cross(e, w);
+    let c1 = cross(e, dw) + cross(de, w);
+    let c2 = cross(de, dw);
+    // Within the margin already (a Tutte start can put holes closer than that): at most
+    // halve the distance per step.
+    let band = (margin * e[0].hypot(e[1])).min(0.5 * f0.abs());
+    let side = if f0 >= 0.0 { 1.0 } else { -1.0 };
+    if f0.abs() <= 1e-3 * margin * e[0].hypot(e[1]) {
+        // Closer than 1e-3 of the margin (1e-9 of the extent, the overlap tolerance of the
+        // metrics): no step that brings it closer, where rounding could take it across.
+        return (side * c1 <= 0.0 && on_segment(0.0)).then_some(0.0);
+    }
+    // f(t) = side·band: c2 t² + c1 t + c0 = 0.
+    let c0 = f0 - side * band;
+    let scale = c2.abs().max(c1.abs()).max(c0.abs());
+    if scale == 0.0 {
+        return None;
+    }
+    let mut roots = [f64::NAN; 2];
+    if c2.abs() <= 1e-14 * scale {
+        if c1 != 0.0 {
+            roots[0] = -c0 / c1;
+        }
+    } else {
+        let mut disc = c1 * c1 - 4.0 * c2 * c0;
+        if disc < 0.0 {
+            // A grazing pass: a double root, unless clearly none.
+            if disc < -1e-12 * c1 * c1 {
+                return None;
+            }
+            disc = 0.0;
+        }
+        let q = -0.5 * (c1 + c1.signum() * disc.sqrt());
+        roots[0] = q / c2;
+        if q != 0.0 {
+            roots[1] = c0 / q;
+        }
+    }
+    let mut best: Option<f64> = None;
+    for t in roots {
+        if t >= 0.0 && t <= t_cap && on_segment(t) {
+            best = Some(best.map_or(t, |b: f64| b.min(t)));
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two triangles far apart, the right one moving left: its left vertex hits the other's
+    /// right edge at t = 0.5.
+    #[test]
+    fn vertex_meets_edge_at_the_analytic_time() {
+        // Triangle 0: (0,0), (1,-1), (1,1) — right edge x = 1. Triangle 1: (2,0), (3,-1), (3,1).
+        let uv = vec![
+            [0.0, 0.0],
+            [1.0, -1.0],
+            [1.0, 1.0],
+            [2.0, 0.0],
+            [3.0, -1.0],
+            [3.0, 1.0],
+        ];
+        let tris = [[0, 1, 2], [3, 4, 5]];
+        let b = Boundary::new(&tris);
+        assert_eq!(b.n_edges(), 6);
+        let mut dir = vec![[0.0; 2]; 6];
+        for d in dir.iter_mut().skip(3) {
+            *d = [-2.0, 0.0];
+        }
+        // Contact at t = 0.5, stopped short by the margin (1e-6 of the extent 5, closed at
+        // speed 2): t = 0.5 − 2.5e-6.
+        let t = b.first_contact(&uv, &dir, 2.0);
+        assert!((t - (0.5 - 2.5e-6)).abs() < 1e-9, "{t}");
+        // Below the contact time nothing is found; moving apart, nothing ever.
+        assert!(b.first_contact(&uv, &dir, 0.49).is_infinite());
+        for d in dir.iter_mut().skip(3) {
+            *d = [2.0, 0.0];
+        }
+        assert!(b.first_contact(&uv, &dir, 10.0).is_infinite());
+    }
+
+    /// Sliding past without touching is no contact, even where the lines cross.
+    #[test]
+    fn passing_beside_an_edge_is_not_a_contact() {
+        let uv = vec![
+            [0.0, 0.0],
+            [1.0, 0.0],
+            [0.5, 1.0],
+            [2.0, 5.0],
+            [3.0, 5.0],
+            [2.5, 6.0],
+        ];
+        let tris = [[0, 1, 2], [3, 4, 5]];
+        let b = Boundary::new(&tris);
+        let mut dir = vec![[0.0; 2]; 6];
+        for d in dir.iter_mut().skip(3) {
+            *d = [-10.0, 0.0];
+        }
+        assert!(b.first_contact(&uv, &dir, 1.0).is_infinite());
+    }
+}
