@@ -239,6 +239,8 @@ pub struct Report {
     input_faces: usize,
     raw: bool,
     cleaning: CleaningJson,
+    /// Vertices added by the seams (a vertex on a seam is one per side in the output).
+    seam_vertices: usize,
     charts: Vec<ChartJson>,
     distortion: DistortionJson,
     timings_ms: TimingsJson,
@@ -297,8 +299,9 @@ impl Report {
             input_vertices: raw.positions.len(),
             input_faces: raw.n_faces(),
             raw: options.raw,
+            seam_vertices: result.seam_vertices,
             cleaning: CleaningJson {
-                vertices: result.mesh.mesh.n_vertices(),
+                vertices: result.mesh.mesh.n_vertices() - result.seam_vertices,
                 triangles: result.mesh.mesh.n_triangles(),
                 unreferenced_vertices: r.unreferenced_vertices,
                 repeated_index_triangles: r.repeated_index_triangles,
@@ -390,13 +393,18 @@ impl Report {
         let length: f64 = seen.values().map(|c| c.cut_length).sum();
         let closed = seen.values().filter(|c| c.closed).count();
         Some(format!(
-            "  seams      {} cut open ({} closed, genus {} in all): {}, {}, {} (length {length:.4})\n",
+            "  seams      {} cut open ({} closed, genus {} in all): {}, {}, {} (length {length:.4}), {} more\n",
             plural(seen.len(), "component"),
             closed,
             sum(|c| c.genus),
             plural(sum(|c| c.handle_loops), "handle loop"),
             plural(sum(|c| c.seam_paths), "seam path"),
             plural(sum(|c| c.cut_edges), "edge"),
+            if self.seam_vertices == 1 {
+                "1 vertex".to_string()
+            } else {
+                format!("{} vertices", self.seam_vertices)
+            },
         ))
     }
 

@@ -221,7 +221,8 @@ pub struct ChartReport {
 /// The result of [`parameterize`].
 #[derive(Clone, Debug)]
 pub struct Parameterization {
-    /// The cleaned mesh the UVs belong to, with maps back to the input.
+    /// The cleaned mesh the UVs belong to, cut along the seams of [`crate::cut`] (a vertex on
+    /// a seam is one vertex per side), with maps back to the input.
     pub mesh: CleanMesh,
     /// One UV per vertex of `mesh.mesh` (`uv.len() == mesh.mesh.n_vertices()`). Vertices of
     /// skipped closed components get NaN.
@@ -237,6 +238,8 @@ pub struct Parameterization {
     pub timings: Timings,
     /// Distortion of the whole output map (all charts).
     pub distortion: Distortion,
+    /// Vertices added by cutting seams: `mesh.mesh.n_vertices()` minus the cleaned mesh's.
+    pub seam_vertices: usize,
 }
 
 /// Coordinates of the vertices in their best-fit plane (the two principal axes of the
@@ -645,8 +648,10 @@ pub fn parameterize_clean(
         .map(|p| std::mem::take(&mut p.uv))
         .collect();
     shelf_pack(&mut chart_uvs, options.chart_gap * total_area.sqrt());
+    let cleaned_vertices = cleaned.mesh.n_vertices();
     let (cleaned, mut uv, triangle_has_uv) =
         assemble_charts(cleaned, &components, &pieces, &piece_component, &chart_uvs);
+    let seam_vertices = cleaned.mesh.n_vertices() - cleaned_vertices;
     let charts: Vec<ChartReport> = pieces.into_iter().map(|p| p.report).collect();
     let mesh = &cleaned.mesh;
     if options.uv_scale == UvScale::UnitSquare {
@@ -681,6 +686,7 @@ pub fn parameterize_clean(
         skipped_closed,
         timings,
         distortion: dist,
+        seam_vertices,
     })
 }
 

@@ -85,13 +85,19 @@ fn a_holed_torus_folds_without_a_cut_and_not_with_one() {
 }
 
 #[test]
-fn a_closed_sphere_is_opened_and_seamed_until_fold_free() {
+fn a_closed_sphere_is_opened_and_comes_out_fold_free() {
     let sphere = shapes::uv_sphere(1.0, 48, 24);
     let r = parameterize(&raw(&sphere), &Options::default()).unwrap();
     check_cut_mesh(&sphere, &r);
     let cut = cut_report(&r);
     assert_eq!((cut.genus, cut.closed, cut.handle_loops), (0, true, 0));
-    assert!(cut.seam_paths >= 1);
+    // One path opens it; more seams only where its Tutte start collapses.
+    assert!(cut.seam_paths >= 1 && cut.cut_edges >= 2, "{cut:?}");
+    assert_eq!(
+        r.mesh.mesh.n_vertices() - sphere.n_vertices(),
+        r.seam_vertices,
+        "{cut:?}"
+    );
     assert_eq!((r.distortion.flipped, r.distortion.zero_area), (0, 0));
     assert!(r.distortion.l2.is_finite());
     // With cutting off a closed component is still the clear error it was.

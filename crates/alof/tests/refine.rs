@@ -196,3 +196,77 @@ fn a_folded_long_tube_is_untangled_where_the_tutte_start_underflows() {
     assert_eq!((after.flipped, after.zero_area), (0, 0));
     assert!(signed_areas(&mesh.triangles, &uv).iter().all(|&a| a > 0.0));
 }
+
+/// A ramp: the annulus sector 1 ≤ r ≤ 1.5, 0 ≤ θ ≤ 1.15·2π lifted into a gentle helix
+/// (z = 0.05 θ). Its near-isometric flattening winds 1.15 times around, so it overlaps itself.
+fn ramp(n_r: usize, n_t: usize) -> (TriMesh, Vec<[f64; 2]>) {
+    let turn = 1.15 * std::f64::consts::TAU;
+    let mut positions = Vec::new();
+    let mut start = Vec::new();
+    for j in 0..=n_t {
+        let theta = turn * j as f64 / n_t as f64;
+        for i in 0..=n_r {
+            let r = 1.0 + 0.5 * i as f64 / n_r as f64;
+            positions.push([r * theta.cos(), r * theta.sin(), 0.05 * theta]);
+            // The start squeezes the angle to 0.8 of it: 331°, no overlap.
+            let squeezed = 0.8 * theta;
+            start.push([r * squeezed.cos(), r * squeezed.sin()]);
+        }
+    }
+    let id = |i: usize, j: usize| (j * (n_r + 1) + i) as u32;
+    let mut triangles = Vec::new();
+    for j in 0..n_t {
+        for i in 0..n_r {
+            triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    (
+        TriMesh {
+            positions,
+            triangles,
+        },
+        start,
+    )
+}
+
+#[test]
+fn the_contact_bound_keeps_a_self_overlapping_ramp_overlap_free() {
+    use alof::refine::slim::{SlimOptions, minimize};
+    let (mesh, start) = ramp(4, 160);
+    let overlaps = |uv: &[[f64; 2]]| {
+        let o = alof::metrics::overlaps(uv, &mesh.triangles);
+        o.overlapping_pairs + o.boundary_intersections
+    };
+    assert_eq!(overlaps(&start), 0);
+    let d0 = distortion(&mesh.positions, &mesh.triangles, &start, &mesh.triangles);
+    assert_eq!((d0.flipped, d0.zero_area), (0, 0));
+    let mut results = Vec::new();
+    for prevent in [false, true] {
+        let options = SlimOptions {
+            energy: alof::refine::Energy::SymmetricDirichlet,
+            max_iterations: 100,
+            tolerance: 1e-5,
+            refresh_every: 1,
+            newton_below: 1e-2,
+            prevent_overlaps: prevent,
+        };
+        let mut uv = start.clone();
+        let outcome = minimize(&mesh.positions, &mesh.triangles, &mut uv, &options).unwrap();
+        let d = distortion(&mesh.positions, &mesh.triangles, &uv, &mesh.triangles);
+        assert_eq!((d.flipped, d.zero_area), (0, 0), "prevent {prevent}");
+        eprintln!(
+            "ramp, prevent_overlaps {prevent}: L2 {:.4}, overlaps {}, {} iterations, {} contact-bound, stalled {}",
+            d.l2,
+            overlaps(&uv),
+            outcome.iterations,
+            outcome.contact_limited,
+            outcome.stalled_at_contact
+        );
+        results.push((overlaps(&uv), outcome.contact_limited));
+    }
+    // Free, the ramp winds over itself; bounded, it stops at the contact.
+    assert!(results[0].0 > 0, "{results:?}");
+    assert_eq!(results[1].0, 0, "{results:?}");
+    assert!(results[1].1 > 0, "{results:?}");
+}

@@ -379,13 +379,15 @@ impl Parameterizer {
     /// that type.
     pub fn to_parameterization(&self, map: &ConstrainedMap) -> Parameterization {
         let mut charts = Vec::new();
-        for (chart, outcome) in self
+        for ((component, chart), outcome) in self
             .charts
             .iter()
-            .filter_map(|c| c.system.as_ref())
+            .enumerate()
+            .filter_map(|(i, c)| c.system.as_ref().map(|s| (i, s)))
             .zip(&map.charts)
         {
             let mut report = chart.report().clone();
+            report.component = component;
             report.distortion = outcome.distortion.clone();
             charts.push(report);
         }
@@ -397,6 +399,8 @@ impl Parameterizer {
             skipped_closed: self.skipped_closed.clone(),
             timings: self.timings,
             distortion: map.distortion.clone(),
+            // The constrained path does not cut.
+            seam_vertices: 0,
         }
     }
 }

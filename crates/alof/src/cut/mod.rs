@@ -155,23 +155,9 @@ pub fn open_closed(graph: &EdgeGraph, cut: &mut [bool]) -> bool {
     true
 }
 
-/// The boundary loop with the greatest 3D length: the one the Tutte start pins to a circle.
+/// The boundary loop the Tutte start pins to a circle ([`crate::refine::tutte::outer_loop`]).
 pub fn longest_loop<'a>(positions: &[[f64; 3]], loops: &'a [Vec<u32>]) -> Option<&'a [u32]> {
-    let length = |lp: &[u32]| -> f64 {
-        (0..lp.len())
-            .map(|i| {
-                let (p, q) = (
-                    positions[lp[i] as usize],
-                    positions[lp[(i + 1) % lp.len()] as usize],
-                );
-                ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
-            })
-            .sum()
-    };
-    loops
-        .iter()
-        .max_by(|a, b| length(a).total_cmp(&length(b)))
-        .map(|lp| lp.as_slice())
+    crate::refine::tutte::outer_loop(positions, loops).map(|i| loops[i].as_slice())
 }
 
 /// Marks in `cut` the shortest path to the outer boundary loop ([`longest_loop`] of `loops`)
@@ -277,6 +263,10 @@ mod tests {
         assert_eq!(loops, 2);
         let opened = cut_along(&holed, &g, &cut);
         assert_eq!(genus_of(&opened.mesh), 0);
+        // The hole (far from the loops' root on the inner equator) is still there, beside
+        // the boundary of the cut.
+        assert_eq!(EdgeGraph::new(&opened.mesh).n_boundary_loops(), 2);
+        assert_eq!(split_components(&opened.mesh).len(), 1);
     }
 
     #[test]

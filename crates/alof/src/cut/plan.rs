@@ -8,15 +8,17 @@
 //!    its fold-free refinement fails, seams are cut from the region its Tutte start collapses
 //!    to the outer loop ([`super::tutte_collapsed`], [`super::outer_seam`]) — only Tutte
 //!    solves, no flattening, between seams — until the Tutte start no longer collapses (at
-//!    most [`MAX_SEAMS`] seams), and the piece is flattened again. Where that still fails, up
-//!    to [`MAX_RETRIES`] more seams from the vertex farthest from the outer loop are tried,
-//!    each followed by a flattening. Untangling ([`crate::refine::untangle`]) is left for the
-//!    last of these: where the Tutte start collapses a seam costs less than an untangling
-//!    (which failed after 2 s on human_neutral.obj's body and 7 s on motorBike's largest
-//!    chart) and gives a far lower distortion than any seamless map of a nearly closed surface
-//!    can.
+//!    most [`MAX_SEAMS`] seams), and the piece is flattened again. That is one round; where
+//!    the map still fails, a later round cuts one seam from the vertex farthest from the outer
+//!    loop; [`MAX_RETRIES`] rounds in all. Untangling ([`crate::refine::untangle`]) is left for
+//!    the flattening after the last round (or after a round that found no seam to cut): where
+//!    the Tutte start collapses a seam costs less than an untangling (which failed after 2 s
+//!    on human_neutral.obj's body and 7 s on motorBike's largest chart) and gives a far lower
+//!    distortion than any seamless map of a nearly closed surface can.
 //!
-//! A component that needs no cut is flattened exactly as without this module.
+//! A component without handles and with a boundary whose first map is fold-free is flattened
+//! exactly as with [`super::CutMode::Off`]; where that map fails, seams come before
+//! untangling.
 
 use super::graph::EdgeGraph;
 use super::handles::{genus, handle_cut};
@@ -26,12 +28,14 @@ use crate::mesh::{Topology, TriMesh, split_components};
 use crate::pipeline::{ChartReport, Options, Timings, flatten_chart, is_slit_of_dropped_faces};
 use crate::refine::RefinePath;
 
-/// Seams cut per piece while its Tutte start collapses (motorBike.obj.gz's largest chart
-/// needed 6 after its 13 handles were cut, human_neutral.obj's body BODY).
+/// Seams cut per round while the Tutte start of a piece collapses (motorBike.obj.gz's largest
+/// chart needed 6 after its 13 handles were cut, human_neutral.obj's body 4).
 pub const MAX_SEAMS: usize = 24;
 
-/// Flattenings retried per piece, with one more seam each, where the map still fails after
-/// the Tutte start stopped collapsing.
+/// Rounds of seams per piece, each followed by a flattening: the first round cuts while the
+/// Tutte start collapses, a later one (where the map still fails) cuts one seam from the
+/// vertex farthest from the outer loop. The flattening after the last round untangles where
+/// the caller allows it.
 pub const MAX_RETRIES: usize = 2;
 
 /// One chart of a component: its vertices and triangles as indices into the component, its
@@ -158,12 +162,12 @@ fn finish(
     cut: &[bool],
     mut report: CutReport,
 ) -> Vec<Piece> {
-    report.cut_edges = cut.iter().filter(|&&c| c).count();
-    report.cut_length = cut
-        .iter()
-        .zip(&graph.length)
-        .filter(|(c, _)| **c)
-        .map(|(_, l)| l)
+    // Boundary edges on a cut path (through a hole) were not cut: they are not counted.
+    let really = |e: usize| cut[e] && !graph.is_boundary(e as u32);
+    report.cut_edges = (0..cut.len()).filter(|&e| really(e)).count();
+    report.cut_length = (0..cut.len())
+        .filter(|&e| really(e))
+        .map(|e| graph.length[e])
         .sum();
     report.pieces = pieces.len();
     if report.cut_edges > 0 {
@@ -220,11 +224,18 @@ fn flatten_piece(
             let piece_graph = EdgeGraph::new(&mesh);
             let mut seam = vec![false; piece_graph.n_edges()];
             let target = target.as_deref().filter(|_| collapsing);
-            if outer_seam(&piece_graph, &mesh.positions, &loops, target, &mut seam).is_none() {
+            // Collapsed vertices all on the outer loop (a sliver there) give no seam: then
+            // one from the farthest vertex.
+            let placed = outer_seam(&piece_graph, &mesh.positions, &loops, target, &mut seam)
+                .or_else(|| outer_seam(&piece_graph, &mesh.positions, &loops, None, &mut seam));
+            if placed.is_none() {
                 break;
             }
             for (e, _) in seam.iter().enumerate().filter(|(_, s)| **s) {
                 let [a, b] = piece_graph.ends[e];
+                if piece_graph.is_boundary(e as u32) {
+                    continue;
+                }
                 if let Some(ce) = graph.edge_between(vertices[a as usize], vertices[b as usize]) {
                     cut[ce as usize] = true;
                 }
@@ -243,6 +254,19 @@ fn flatten_piece(
             }
         }
         if added == 0 {
+            // No seam to add: the last attempt, untangling as the caller asked.
+            if !opts.refine.untangle && options.refine.untangle {
+                let (uv, chart, t) = flatten_chart(&mesh, options)?;
+                timings.add(&t);
+                return Ok(Piece {
+                    vertices,
+                    triangles,
+                    mesh,
+                    uv,
+                    report: chart,
+                    timings,
+                });
+            }
             return Ok(Piece {
                 vertices,
                 triangles,

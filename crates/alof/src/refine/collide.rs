@@ -54,8 +54,9 @@ impl Boundary {
         self.edges.len()
     }
 
-    /// Smallest t ∈ (0, t_cap] at which a boundary vertex of `uv + t·dir` touches a boundary
-    /// edge it is not an end of; infinity when there is none up to `t_cap`.
+    /// Smallest t ∈ [0, t_cap] at which a boundary vertex of `uv + t·dir` comes within the
+    /// margin (1e-6 of the extent of the boundary's swept box) of a boundary edge it is not an
+    /// end of; infinity when there is none up to `t_cap`, 0 when coordinates are not finite.
     pub fn first_contact(&self, uv: &[[f64; 2]], dir: &[[f64; 2]], t_cap: f64) -> f64 {
         if self.edges.is_empty() || t_cap.is_nan() || t_cap <= 0.0 {
             return f64::INFINITY;
@@ -90,7 +91,11 @@ impl Boundary {
         }
         mean /= boxes.len() as f64;
         let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
-        if !(extent.is_finite() && extent > 0.0) {
+        if extent.is_nan() || extent.is_infinite() {
+            // Non-finite coordinates or directions: no step is known to be safe.
+            return 0.0;
+        }
+        if extent <= 0.0 {
             return f64::INFINITY;
         }
         // 1000 times the overlap tolerance of the metrics (1e-9 of the extent).
@@ -204,10 +209,10 @@ fn contact(
     // halve the distance per step.
     let band = (margin * e[0].hypot(e[1])).min(0.5 * f0.abs());
     let side = if f0 >= 0.0 { 1.0 } else { -1.0 };
-    if f0.abs() <= 1e-3 * margin * e[0].hypot(e[1]) {
+    if f0.abs() <= 1e-3 * margin * e[0].hypot(e[1]) && on_segment(0.0) {
         // Closer than 1e-3 of the margin (1e-9 of the extent, the overlap tolerance of the
         // metrics): no step that brings it closer, where rounding could take it across.
-        return (side * c1 <= 0.0 && on_segment(0.0)).then_some(0.0);
+        return (side * c1 <= 0.0).then_some(0.0);
     }
     // f(t) = side·band: c2 t² + c1 t + c0 = 0.
     let c0 = f0 - side * band;

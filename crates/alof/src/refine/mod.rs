@@ -20,9 +20,12 @@
 //!
 //! The Tutte start comes first because it is cheap and, where it works, gave the lower L²
 //! (camelhead.off: 1.3951 from Tutte in 3.2 s against 1.6007 untangled in 37 s; face.obj:
-//! 1.0868 against 1.0864, a tie). What is not done: prevention of global overlaps (boundary
-//! self-intersections) while refining — they are not excluded, and are counted by the overlap
-//! check of the metrics.
+//! 1.0868 against 1.0864, a tie).
+//!
+//! Overlaps: with [`RefineOptions::prevent_overlaps`] (default) a start without overlaps stays
+//! without them ([`collide`]); where that bound stalls the iteration and the free refinement
+//! is better in L² by more than [`OVERLAP_PRICE`], the free map is kept and
+//! [`RefineReport::overlaps_prevented`] is false.
 
 pub mod collide;
 pub mod energy;
@@ -67,7 +70,7 @@ pub struct RefineOptions {
     /// 1e-4 stopped at L² 1.0879 after 18 iterations, 1e-5 reached 1.0868 after 52).
     pub tolerance: f64,
     /// Untangle the paper's map where the Tutte path fails (default true). The seam search of
-    /// [`crate::pipeline`] turns it off between seams: there a failing Tutte start asks for
+    /// [`crate::cut::plan`] turns it off between seams: there a failing Tutte start asks for
     /// one more seam, which costs less than an untangling that fails (2 s on
     /// human_neutral.obj).
     pub untangle: bool,
@@ -127,8 +130,8 @@ pub struct RefineReport {
     pub before: Distortion,
     /// Why the refinement failed, for [`RefinePath::Failed`].
     pub failure: Option<String>,
-    /// The kept map was refined with the boundary-contact bound from an overlap-free start,
-    /// so it has no overlap either ([`RefineOptions::prevent_overlaps`]).
+    /// The kept map has no overlap by construction: it was refined with the boundary-contact
+    /// bound from an overlap-free start, or it is that start ([`RefineOptions::prevent_overlaps`]).
     pub overlaps_prevented: bool,
 }
 
@@ -327,13 +330,15 @@ fn minimize_and_score(
             prevent_overlaps: false,
             ..slim_options
         };
-        let free_outcome = slim::minimize(positions, triangles, &mut free, &free_options)?;
-        normalize(positions, triangles, &mut free, false);
-        let l2 = |uv: &[[f64; 2]]| distortion(positions, triangles, uv, triangles).l2;
-        if l2(&free) * OVERLAP_PRICE < l2(candidate) {
-            candidate.copy_from_slice(&free);
-            outcome = free_outcome;
-            report.overlaps_prevented = false;
+        // A failure of this second run keeps the bounded map, which is valid.
+        if let Ok(free_outcome) = slim::minimize(positions, triangles, &mut free, &free_options) {
+            normalize(positions, triangles, &mut free, false);
+            let l2 = |uv: &[[f64; 2]]| distortion(positions, triangles, uv, triangles).l2;
+            if l2(&free) * OVERLAP_PRICE < l2(candidate) {
+                candidate.copy_from_slice(&free);
+                outcome = free_outcome;
+                report.overlaps_prevented = false;
+            }
         }
     }
     report.iterations = outcome.iterations;

@@ -477,6 +477,7 @@ pub fn minimize(
     let mut iterations = 0;
     let mut stalled_at_contact = false;
     let mut contact_limited = 0;
+    let mut crawl = 0;
     for _ in 0..options.max_iterations {
         let refreshed = global.solve(options.energy, &frames, triangles, uv, &mut dir)?;
         let mut t_max = max_injective_step(triangles, uv, &dir);
@@ -520,7 +521,18 @@ pub fn minimize(
             global.expire();
             continue;
         }
-        if decrease < options.tolerance && !contact_bound {
+        if contact_bound && decrease < options.tolerance {
+            // Pressed against a contact and gaining nothing: three such steps in a row are a
+            // stall, whatever the weights.
+            crawl += 1;
+            if crawl >= 3 {
+                stalled_at_contact = true;
+                break;
+            }
+            continue;
+        }
+        crawl = 0;
+        if decrease < options.tolerance {
             // A step with stale weights may just be poor: stop only on a fresh one.
             if refreshed {
                 break;

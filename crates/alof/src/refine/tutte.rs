@@ -1,7 +1,8 @@
 //! A guaranteed fold-free start: Tutte's embedding (Tutte 1963; Floater 1997 for meshes).
 //!
 //! The longest boundary loop (by 3D length) goes to a circle of the same circumference, its
-//! vertices placed by arc length in loop order (counter-clockwise, since loops run with the
+//! vertices placed by arc length in loop order (with 10% of the circle shared out evenly where
+//! a boundary edge is shorter than 1% of the mean) (counter-clockwise, since loops run with the
 //! surface on their left). Every other loop (a hole) is filled with a virtual fan: one virtual
 //! vertex joined to each of the hole's vertices, which makes the chart a topological disk. Every
 //! vertex not on the outer loop — virtual ones included — is then the average of its
@@ -24,6 +25,21 @@ fn length(positions: &[[f64; 3]], a: u32, b: u32) -> f64 {
     ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
 }
 
+/// The loop the Tutte start pins to a circle: the longest by 3D length (the smallest index
+/// among equal lengths). `None` without loops.
+pub fn outer_loop(positions: &[[f64; 3]], loops: &[Vec<u32>]) -> Option<usize> {
+    let loop_length = |lp: &Vec<u32>| -> f64 {
+        (0..lp.len())
+            .map(|i| length(positions, lp[i], lp[(i + 1) % lp.len()]))
+            .sum()
+    };
+    (0..loops.len()).max_by(|&a, &b| {
+        loop_length(&loops[a])
+            .total_cmp(&loop_length(&loops[b]))
+            .then(b.cmp(&a))
+    })
+}
+
 /// Tutte embedding of a chart with at least one boundary loop. Returns one UV per vertex.
 pub fn tutte_embedding(
     positions: &[[f64; 3]],
@@ -36,12 +52,7 @@ pub fn tutte_embedding(
             .map(|i| length(positions, lp[i], lp[(i + 1) % lp.len()]))
             .sum()
     };
-    let outer = (0..loops.len())
-        .max_by(|&a, &b| {
-            loop_length(&loops[a])
-                .total_cmp(&loop_length(&loops[b]))
-                .then(b.cmp(&a))
-        })
+    let outer = outer_loop(positions, loops)
         .ok_or_else(|| Error::Invariant("Tutte embedding of a chart without boundary".into()))?;
     // Graph edges: mesh edges plus the virtual fans of the holes.
     let mut edges: Vec<(u32, u32)> = Vec::with_capacity(triangles.len() * 6);
