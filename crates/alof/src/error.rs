@@ -51,9 +51,9 @@ pub enum Error {
     /// A component has no boundary, so it cannot be flattened without a cut.
     #[error(
         "component {component} ({n_vertices} vertices, {n_triangles} triangles) is closed: it has no \
-         boundary; cut it open first (`alof flatten` does with its default `--cut auto` / \
-         `CutMode::Auto`), or drop closed components with `--skip-closed` / \
-         `Options::skip_closed`"
+         boundary; cut it open first (`alof flatten` without constraints does, with its \
+         default `--cut auto` / `CutMode::Auto`), or drop closed components with \
+         `--skip-closed` / `Options::skip_closed`"
     )]
     ClosedComponent {
         /// Component number (in output order).

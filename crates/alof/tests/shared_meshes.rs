@@ -29,13 +29,13 @@ fn every_shared_mesh_is_parameterized_or_rejected_clearly() {
         ("beetle.obj", NonManifold),
         // Targets after refinement: at or below libigl SLIM / Blender Minimum Stretch as
         // measured independently (face_holes SLIM 1.0040, AcrossRiver SLIM 1.0001, camelhead
-        // Blender 1.396, face.obj SLIM 1.087), with a 1e-3 allowance for AcrossRiver.
+        // Blender 1.396, face.obj SLIM 1.087; AcrossRiver: 1.0001 at 4 decimals).
         ("face_holes.off", Ok(Some((1.0045, 0)))),
         ("beetle.off", Ok(None)),
         ("plane_holes.obj", Ok(None)),
         ("camelhead.off", Ok(Some((1.396, 0)))),
         ("human_neutral.obj", Ok(Some((1.08, 0)))),
-        ("AcrossRiver.stl.gz", Ok(Some((1.0011, 0)))),
+        ("AcrossRiver.stl.gz", Ok(Some((1.00015, 0)))),
         ("face.obj", Ok(Some((1.087, 0)))),
         ("bifurcation.off", Ok(None)),
         ("bun_zipper.ply", Ok(None)),

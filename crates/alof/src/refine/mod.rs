@@ -304,7 +304,14 @@ fn minimize_and_score(
             Energy::SymmetricDirichlet
         },
         max_iterations: options.max_iterations,
-        tolerance: options.tolerance,
+        // From the paper's fold-free map every step gains little from the start, so the stop
+        // is 10× stricter there: AcrossRiver.stl.gz then reaches L² 1.000145 (libigl SLIM
+        // 1.0001) in 16 iterations instead of 1.000154 in 9.
+        tolerance: if from_paper {
+            0.1 * options.tolerance
+        } else {
+            options.tolerance
+        },
         refresh_every: if from_paper { 3 } else { 1 },
         // SLIM then projected Newton from our own far starts; see `SlimOptions::newton_below`.
         newton_below: if from_paper { 0.0 } else { 1e-2 },
