@@ -595,16 +595,7 @@ pub fn parameterize_clean(
     let mut skipped_closed = Vec::new();
     for (index, comp) in components.iter().enumerate() {
         let result = if options.raw || options.cut == CutMode::Off {
-            flatten_chart(&comp.mesh, options).map(|(uv, report, timings)| {
-                vec![Piece {
-                    vertices: (0..comp.mesh.n_vertices() as u32).collect(),
-                    triangles: (0..comp.mesh.n_triangles() as u32).collect(),
-                    mesh: comp.mesh.clone(),
-                    uv,
-                    report,
-                    timings,
-                }]
-            })
+            flatten_chart(&comp.mesh, options).map(|done| vec![Piece::whole(&comp.mesh, done)])
         } else {
             flatten_component(&comp.mesh, options)
         };

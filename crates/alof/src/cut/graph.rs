@@ -106,33 +106,43 @@ impl EdgeGraph {
     /// Boundary loops, counted as connected sets of boundary edges (on a manifold mesh each
     /// boundary vertex has exactly two boundary edges, so these are disjoint cycles).
     pub fn n_boundary_loops(&self) -> usize {
-        self.boundary_loop_sizes().len()
+        self.boundary_loop_ids().1
     }
 
-    /// The number of vertices of each boundary loop, in order of their smallest edge.
+    /// The number of vertices of each boundary loop, numbered as in
+    /// [`EdgeGraph::boundary_loop_ids`].
     pub fn boundary_loop_sizes(&self) -> Vec<usize> {
-        let mut seen = vec![false; self.n_vertices()];
-        let mut sizes = Vec::new();
+        let (ids, n) = self.boundary_loop_ids();
+        let mut sizes = vec![0; n];
+        for &l in ids.iter().filter(|&&l| l != NONE) {
+            sizes[l as usize] += 1;
+        }
+        sizes
+    }
+
+    /// The boundary loop of each vertex ([`NONE`] off the boundary), loops numbered in order
+    /// of their smallest edge, and the number of loops.
+    pub fn boundary_loop_ids(&self) -> (Vec<u32>, usize) {
+        let mut ids = vec![NONE; self.n_vertices()];
+        let mut n = 0u32;
         for e in 0..self.n_edges() as u32 {
             let start = self.ends[e as usize][0];
-            if !self.is_boundary(e) || seen[start as usize] {
+            if !self.is_boundary(e) || ids[start as usize] != NONE {
                 continue;
             }
-            let mut size = 0;
             let mut stack = vec![start];
-            seen[start as usize] = true;
+            ids[start as usize] = n;
             while let Some(v) = stack.pop() {
-                size += 1;
                 for &(w, f) in self.neighbours(v) {
-                    if self.is_boundary(f) && !seen[w as usize] {
-                        seen[w as usize] = true;
+                    if self.is_boundary(f) && ids[w as usize] == NONE {
+                        ids[w as usize] = n;
                         stack.push(w);
                     }
                 }
             }
-            sizes.push(size);
+            n += 1;
         }
-        sizes
+        (ids, n as usize)
     }
 
     /// The edge between `a` and `b`, if any.

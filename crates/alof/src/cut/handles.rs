@@ -17,6 +17,7 @@
 //! of cut degree 1) are pruned, so that the cut does not slit the surface more than needed.
 
 use super::graph::{EdgeGraph, NONE, dijkstra};
+use crate::mesh::Dsu;
 
 /// Genus of a connected oriented surface from Euler's formula χ = V − E + F = 2 − 2g − b
 /// (b boundary loops). `None` when the counts are inconsistent with a connected manifold
@@ -38,20 +39,6 @@ fn central_vertex(positions: &[[f64; 3]]) -> u32 {
     (0..positions.len())
         .min_by(|&a, &b| d2(&positions[a]).total_cmp(&d2(&positions[b])))
         .unwrap_or(0) as u32
-}
-
-/// Union-find over dual nodes.
-struct Dsu(Vec<u32>);
-
-impl Dsu {
-    fn find(&mut self, mut x: u32) -> u32 {
-        while self.0[x as usize] != x {
-            let g = self.0[self.0[x as usize] as usize];
-            self.0[x as usize] = g;
-            x = g;
-        }
-        x
-    }
 }
 
 /// Edges to cut so that the connected surface of `graph` (with `n_triangles` triangles and
@@ -77,28 +64,8 @@ pub fn handle_cut(
     }
 
     // Dual nodes: triangles 0..F, then one virtual face per boundary loop. A boundary edge
-    // joins its triangle to its loop's node; loops are numbered by a flood over boundary
-    // edges.
-    let n_v = graph.n_vertices();
-    let mut loop_of_vertex = vec![NONE; n_v];
-    let mut n_loops = 0u32;
-    for e in 0..n_e as u32 {
-        let s = graph.ends[e as usize][0];
-        if !graph.is_boundary(e) || loop_of_vertex[s as usize] != NONE {
-            continue;
-        }
-        let mut stack = vec![s];
-        loop_of_vertex[s as usize] = n_loops;
-        while let Some(v) = stack.pop() {
-            for &(w, f) in graph.neighbours(v) {
-                if graph.is_boundary(f) && loop_of_vertex[w as usize] == NONE {
-                    loop_of_vertex[w as usize] = n_loops;
-                    stack.push(w);
-                }
-            }
-        }
-        n_loops += 1;
-    }
+    // joins its triangle to its loop's node.
+    let (loop_of_vertex, n_loops) = graph.boundary_loop_ids();
     let dual_ends = |e: usize| -> [u32; 2] {
         let [t0, t1] = graph.faces[e];
         if t1 == NONE {
@@ -116,15 +83,14 @@ pub fn handle_cut(
     };
     let mut candidates: Vec<usize> = (0..n_e).filter(|&e| !in_tree[e]).collect();
     candidates.sort_by(|&a, &b| loop_length(b).total_cmp(&loop_length(a)).then(a.cmp(&b)));
-    let mut dsu = Dsu((0..n_triangles as u32 + n_loops).collect());
+    let mut dsu = Dsu::new(n_triangles + n_loops);
     let mut leftover = Vec::new();
     for e in candidates {
         let [p, q] = dual_ends(e);
-        let (rp, rq) = (dsu.find(p), dsu.find(q));
-        if rp == rq {
+        if dsu.find(p) == dsu.find(q) {
             leftover.push(e);
         } else {
-            dsu.0[rp.max(rq) as usize] = rp.min(rq);
+            dsu.union(p, q);
         }
     }
     for &e in &leftover {

@@ -24,7 +24,7 @@ pub mod plan;
 
 use graph::{EdgeGraph, NONE, dijkstra};
 
-use crate::mesh::TriMesh;
+use crate::mesh::{Dsu, TriMesh};
 
 /// When to cut a component open.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -76,15 +76,8 @@ pub struct CutMesh {
 /// stays one. New vertices are numbered by original vertex, then by their smallest corner.
 pub fn cut_along(mesh: &TriMesh, graph: &EdgeGraph, cut: &[bool]) -> CutMesh {
     let tris = &mesh.triangles;
-    let mut parent: Vec<u32> = (0..3 * tris.len() as u32).collect();
-    fn find(p: &mut [u32], mut x: u32) -> u32 {
-        while p[x as usize] != x {
-            let g = p[p[x as usize] as usize];
-            p[x as usize] = g;
-            x = g;
-        }
-        x
-    }
+    let n_corners = u32::try_from(3 * tris.len()).expect("at most 2^32 corners");
+    let mut corners = Dsu::new(n_corners as usize);
     let corner = |t: u32, v: u32| -> u32 {
         let k = tris[t as usize].iter().position(|&w| w == v).unwrap_or(0);
         3 * t + k as u32
@@ -94,29 +87,23 @@ pub fn cut_along(mesh: &TriMesh, graph: &EdgeGraph, cut: &[bool]) -> CutMesh {
             continue;
         }
         for v in graph.ends[e] {
-            let (a, b) = (
-                find(&mut parent, corner(t0, v)),
-                find(&mut parent, corner(t1, v)),
-            );
-            if a != b {
-                parent[a.max(b) as usize] = a.min(b);
-            }
+            corners.union(corner(t0, v), corner(t1, v));
         }
     }
     // Classes keyed by (original vertex, smallest corner = root).
-    let mut classes: Vec<(u32, u32)> = (0..3 * tris.len() as u32)
+    let mut classes: Vec<(u32, u32)> = (0..n_corners)
         .filter_map(|c| {
-            let r = find(&mut parent, c);
+            let r = corners.find(c);
             (r == c).then(|| (tris[c as usize / 3][c as usize % 3], c))
         })
         .collect();
     classes.sort_unstable();
-    let mut id_of_root = vec![NONE; 3 * tris.len()];
+    let mut id_of_root = vec![NONE; n_corners as usize];
     for (id, &(_, root)) in classes.iter().enumerate() {
         id_of_root[root as usize] = id as u32;
     }
     let triangles = (0..tris.len() as u32)
-        .map(|t| [0, 1, 2].map(|k| id_of_root[find(&mut parent, 3 * t + k) as usize]))
+        .map(|t| [0, 1, 2].map(|k| id_of_root[corners.find(3 * t + k) as usize]))
         .collect();
     let origin: Vec<u32> = classes.iter().map(|&(v, _)| v).collect();
     CutMesh {

@@ -56,6 +56,35 @@ pub struct Piece {
     pub timings: Timings,
 }
 
+impl Piece {
+    /// A chart that is the whole `mesh` (nothing cut), from [`flatten_chart`]'s result.
+    pub fn whole(mesh: &TriMesh, flattened: (Vec<[f64; 2]>, ChartReport, Timings)) -> Piece {
+        let identity = |n: usize| (0..n as u32).collect::<Vec<u32>>();
+        Piece::new(
+            identity(mesh.n_vertices()),
+            identity(mesh.n_triangles()),
+            mesh.clone(),
+            flattened,
+        )
+    }
+
+    fn new(
+        vertices: Vec<u32>,
+        triangles: Vec<u32>,
+        mesh: TriMesh,
+        (uv, report, timings): (Vec<[f64; 2]>, ChartReport, Timings),
+    ) -> Piece {
+        Piece {
+            vertices,
+            triangles,
+            mesh,
+            uv,
+            report,
+            timings,
+        }
+    }
+}
+
 /// Whether the chart's fold-free refinement failed (its map was left folded).
 fn refinement_failed(report: &ChartReport) -> bool {
     report
@@ -93,15 +122,7 @@ pub fn flatten_component(mesh: &TriMesh, options: &Options) -> Result<Vec<Piece>
         opts.refine.untangle = false;
         let first = flatten_chart(mesh, &opts)?;
         if !refinement_failed(&first.1) {
-            let (uv, report, timings) = first;
-            return Ok(vec![Piece {
-                vertices: identity(mesh.n_vertices()),
-                triangles: identity(mesh.n_triangles()),
-                mesh: mesh.clone(),
-                uv,
-                report,
-                timings,
-            }]);
+            return Ok(vec![Piece::whole(mesh, first)]);
         }
         let graph = EdgeGraph::new(mesh);
         let mut cut = vec![false; graph.n_edges()];
@@ -202,14 +223,7 @@ fn flatten_piece(
         };
         timings.add(&t);
         if retries == MAX_RETRIES || !refinement_failed(&chart) {
-            return Ok(Piece {
-                vertices,
-                triangles,
-                mesh,
-                uv,
-                report: chart,
-                timings,
-            });
+            return Ok(Piece::new(vertices, triangles, mesh, (uv, chart, timings)));
         }
         // Seams from where the Tutte start collapses, while it does; one from the farthest
         // vertex where it does not (but the map failed all the same).
@@ -258,23 +272,9 @@ fn flatten_piece(
             if !opts.refine.untangle && options.refine.untangle {
                 let (uv, chart, t) = flatten_chart(&mesh, options)?;
                 timings.add(&t);
-                return Ok(Piece {
-                    vertices,
-                    triangles,
-                    mesh,
-                    uv,
-                    report: chart,
-                    timings,
-                });
+                return Ok(Piece::new(vertices, triangles, mesh, (uv, chart, timings)));
             }
-            return Ok(Piece {
-                vertices,
-                triangles,
-                mesh,
-                uv,
-                report: chart,
-                timings,
-            });
+            return Ok(Piece::new(vertices, triangles, mesh, (uv, chart, timings)));
         }
         retries += 1;
     }

@@ -773,18 +773,18 @@ fn orient(tris: &[[u32; 3]], nbr: &[u32], face_origin: &[u32]) -> Result<Vec<boo
 }
 
 /// Union-find over `u32` ids (union by smaller id as root, path halving).
-pub(super) struct Dsu {
+pub(crate) struct Dsu {
     parent: Vec<u32>,
 }
 
 impl Dsu {
-    pub(super) fn new(n: usize) -> Self {
+    pub(crate) fn new(n: usize) -> Self {
         Dsu {
             parent: (0..n as u32).collect(),
         }
     }
 
-    pub(super) fn find(&mut self, mut x: u32) -> u32 {
+    pub(crate) fn find(&mut self, mut x: u32) -> u32 {
         while self.parent[x as usize] != x {
             let grand = self.parent[self.parent[x as usize] as usize];
             self.parent[x as usize] = grand;
@@ -793,7 +793,7 @@ impl Dsu {
         x
     }
 
-    pub(super) fn union(&mut self, a: u32, b: u32) {
+    pub(crate) fn union(&mut self, a: u32, b: u32) {
         let (ra, rb) = (self.find(a), self.find(b));
         if ra < rb {
             self.parent[rb as usize] = ra;

@@ -18,8 +18,6 @@
 //!
 //! Broad phase: a uniform grid over the swept boxes of the boundary edges for t ∈ [0, t_cap].
 
-use std::collections::HashMap;
-
 /// The boundary of a chart's triangles: edges with one triangle, and their vertices.
 #[derive(Clone, Debug)]
 pub struct Boundary {
@@ -30,19 +28,7 @@ pub struct Boundary {
 impl Boundary {
     /// The boundary edges (each with exactly one triangle) of `triangles`.
     pub fn new(triangles: &[[u32; 3]]) -> Boundary {
-        let mut count: HashMap<(u32, u32), u32> = HashMap::with_capacity(3 * triangles.len());
-        for t in triangles {
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                *count.entry((a.min(b), a.max(b))).or_insert(0) += 1;
-            }
-        }
-        let mut edges: Vec<[u32; 2]> = count
-            .into_iter()
-            .filter(|&(_, c)| c == 1)
-            .map(|((a, b), _)| [a, b])
-            .collect();
-        edges.sort_unstable();
+        let edges = crate::metrics::overlap::boundary_edges(triangles);
         let mut vertices: Vec<u32> = edges.iter().flatten().copied().collect();
         vertices.sort_unstable();
         vertices.dedup();
