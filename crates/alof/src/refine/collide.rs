@@ -200,39 +200,11 @@ fn contact(
         // metrics): no step that brings it closer, where rounding could take it across.
         return (side * c1 <= 0.0).then_some(0.0);
     }
-    // f(t) = side·band: c2 t² + c1 t + c0 = 0.
-    let c0 = f0 - side * band;
-    let scale = c2.abs().max(c1.abs()).max(c0.abs());
-    if scale == 0.0 {
-        return None;
-    }
-    let mut roots = [f64::NAN; 2];
-    if c2.abs() <= 1e-14 * scale {
-        if c1 != 0.0 {
-            roots[0] = -c0 / c1;
-        }
-    } else {
-        let mut disc = c1 * c1 - 4.0 * c2 * c0;
-        if disc < 0.0 {
-            // A grazing pass: a double root, unless clearly none.
-            if disc < -1e-12 * c1 * c1 {
-                return None;
-            }
-            disc = 0.0;
-        }
-        let q = -0.5 * (c1 + c1.signum() * disc.sqrt());
-        roots[0] = q / c2;
-        if q != 0.0 {
-            roots[1] = c0 / q;
-        }
-    }
-    let mut best: Option<f64> = None;
-    for t in roots {
-        if t >= 0.0 && t <= t_cap && on_segment(t) {
-            best = Some(best.map_or(t, |b: f64| b.min(t)));
-        }
-    }
-    best
+    // f(t) = side·band: c2 t² + c1 t + c0 = 0, a grazing pass counted as a double root.
+    super::slim::quadratic_roots(c2, c1, f0 - side * band, 1e-12)
+        .into_iter()
+        .filter(|&t| t >= 0.0 && t <= t_cap && on_segment(t))
+        .reduce(f64::min)
 }
 
 #[cfg(test)]

@@ -242,24 +242,14 @@ impl System {
                 }
             }
             if refresh {
-                let slots = &self.slots[f];
-                for k in 0..36 {
-                    if slots[k] != u32::MAX {
-                        vals[slots[k] as usize] += local[k];
-                    }
-                }
+                scatter(vals, &self.slots[f], &local);
             }
             for p in 0..6 {
                 rhs[d[p] as usize] += local_rhs[p];
             }
         }
         if refresh {
-            let mean_diag = self.diagonal.iter().map(|&k| vals[k]).sum::<f64>()
-                / self.diagonal.len().max(1) as f64;
-            self.eps = 1e-9 * mean_diag.max(f64::MIN_POSITIVE);
-            for &k in &self.diagonal {
-                vals[k] += self.eps;
-            }
+            self.add_proximal();
         }
         for (i, r) in rhs.iter_mut().enumerate() {
             *r += self.eps * uv[i % self.n][i / self.n];
@@ -309,23 +299,35 @@ impl System {
                     }
                 }
             }
-            let slots = &self.slots[f];
-            for k in 0..36 {
-                if slots[k] != u32::MAX {
-                    vals[slots[k] as usize] += local[k];
-                }
-            }
+            scatter(vals, &self.slots[f], &local);
             let d = dofs(*t, self.n);
             let gx = apply(&grad);
             for p in 0..6 {
                 rhs[d[p] as usize] -= area * gx[p];
             }
         }
+        self.add_proximal();
+    }
+
+    /// Sets ε = 1e-9 · mean diagonal and adds it to the diagonal (removes the translation null
+    /// space of the free boundary).
+    fn add_proximal(&mut self) {
+        let vals = self.matrix.val_mut();
         let mean_diag =
             self.diagonal.iter().map(|&k| vals[k]).sum::<f64>() / self.diagonal.len().max(1) as f64;
         self.eps = 1e-9 * mean_diag.max(f64::MIN_POSITIVE);
         for &k in &self.diagonal {
             vals[k] += self.eps;
+        }
+    }
+}
+
+/// Adds a triangle's local 6×6 matrix into the stored lower triangle (`slots` as in
+/// [`System::slots`]; upper-triangle pairs are skipped).
+fn scatter(vals: &mut [f64], slots: &[u32; 36], local: &[f64; 36]) {
+    for (&slot, &v) in slots.iter().zip(local) {
+        if slot != u32::MAX {
+            vals[slot as usize] += v;
         }
     }
 }
@@ -411,28 +413,42 @@ pub fn max_injective_step(triangles: &[[u32; 3]], uv: &[[f64; 2]], dir: &[[f64; 
     t_max
 }
 
-/// Smallest positive root of c2 t² + c1 t + c0 (numerically stable formulas).
-fn smallest_positive_root(c2: f64, c1: f64, c0: f64) -> Option<f64> {
+/// The real roots of c2 t² + c1 t + c0 (numerically stable formulas), NaN where there is
+/// none (also both for the zero polynomial). A negative discriminant down to
+/// −`graze`·c1² counts as a double root (a grazing contact); `graze` = 0 is exact.
+pub(super) fn quadratic_roots(c2: f64, c1: f64, c0: f64, graze: f64) -> [f64; 2] {
+    let mut roots = [f64::NAN; 2];
     let scale = c2.abs().max(c1.abs()).max(c0.abs());
     if scale == 0.0 {
-        return None;
+        return roots;
     }
     if c2.abs() <= 1e-14 * scale {
-        let t = -c0 / c1;
-        return (c1 != 0.0 && t > 0.0).then_some(t);
+        if c1 != 0.0 {
+            roots[0] = -c0 / c1;
+        }
+        return roots;
     }
-    let disc = c1 * c1 - 4.0 * c2 * c0;
+    let mut disc = c1 * c1 - 4.0 * c2 * c0;
     if disc < 0.0 {
-        return None;
+        if disc < -graze * c1 * c1 {
+            return roots;
+        }
+        disc = 0.0;
     }
     let q = -0.5 * (c1 + c1.signum() * disc.sqrt());
-    let mut best: Option<f64> = None;
-    for t in [q / c2, if q != 0.0 { c0 / q } else { f64::NAN }] {
-        if t > 0.0 && t.is_finite() {
-            best = Some(best.map_or(t, |b: f64| b.min(t)));
-        }
+    roots[0] = q / c2;
+    if q != 0.0 {
+        roots[1] = c0 / q;
     }
-    best
+    roots
+}
+
+/// Smallest positive root of c2 t² + c1 t + c0.
+fn smallest_positive_root(c2: f64, c1: f64, c0: f64) -> Option<f64> {
+    quadratic_roots(c2, c1, c0, 0.0)
+        .into_iter()
+        .filter(|&t| t > 0.0 && t.is_finite())
+        .reduce(f64::min)
 }
 
 /// Minimises the energy from the fold-free map `uv` (see the module docs); `uv` is updated in
