@@ -60,6 +60,26 @@ pub enum RefineArg {
     Always,
 }
 
+impl SolverArg {
+    /// The library's solver choice.
+    pub fn solver(self) -> alof::align::eigen::Solver {
+        match self {
+            SolverArg::Auto => alof::align::eigen::Solver::Auto,
+            SolverArg::Direct => alof::align::eigen::Solver::Direct,
+            SolverArg::Multilevel => alof::align::eigen::Solver::Multilevel,
+        }
+    }
+
+    /// The flag's value, as typed.
+    pub fn name(self) -> &'static str {
+        match self {
+            SolverArg::Auto => "auto",
+            SolverArg::Direct => "direct",
+            SolverArg::Multilevel => "multilevel",
+        }
+    }
+}
+
 impl RefineArg {
     /// The library's refinement mode.
     pub fn mode(self) -> alof::refine::RefineMode {
@@ -79,6 +99,18 @@ pub enum CutArg {
     Auto,
     /// Never cut: closed components are an error (or skipped), handles fold.
     Off,
+}
+
+/// The eigen solver of the alignment step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SolverArg {
+    /// Multilevel from 150k vertices per chart (falling back to direct where it does not
+    /// converge), direct below.
+    Auto,
+    /// Sparse Cholesky factor of B and shift-invert Lanczos.
+    Direct,
+    /// Multilevel LOBPCG on every chart big enough (an error where it does not converge).
+    Multilevel,
 }
 
 /// The energy the refinement minimises.
@@ -106,6 +138,9 @@ pub struct SolveArgs {
     /// fails (ignored with --raw).
     #[arg(long, value_enum, default_value_t = CutArg::Auto)]
     pub cut: CutArg,
+    /// Eigen solver of the alignment step (§3.3).
+    #[arg(long, value_enum, default_value_t = SolverArg::Auto)]
+    pub solver: SolverArg,
     /// Let the refinement move the boundary across itself (faster, and a lower L² where the
     /// map wants to overlap; by default each step stops short of a boundary contact).
     #[arg(long)]
@@ -194,6 +229,9 @@ pub struct BenchArgs {
     /// One run per case instead of the median of several.
     #[arg(long)]
     pub quick: bool,
+    /// Eigen solver of every case (as `alof flatten --solver`).
+    #[arg(long, value_enum, default_value_t = SolverArg::Auto)]
+    pub solver: SolverArg,
 }
 
 /// `alof bench-case` (internal).
@@ -204,6 +242,9 @@ pub struct BenchCaseArgs {
     /// One run only.
     #[arg(long)]
     pub once: bool,
+    /// Eigen solver.
+    #[arg(long, value_enum, default_value_t = SolverArg::Auto)]
+    pub solver: SolverArg,
 }
 
 /// `alof metrics`.

@@ -91,7 +91,8 @@ fn load(spec: &str) -> Result<(String, RawMesh)> {
 /// `alof bench-case SPEC` (child): prints one JSON line.
 pub fn run_case(args: &BenchCaseArgs) -> Result<()> {
     let (name, raw) = load(&args.spec)?;
-    let options = Options::default();
+    let mut options = Options::default();
+    options.eigen.solver = args.solver.solver();
     // The first result is kept for its figures (the pipeline is deterministic); later runs only
     // for their timings, so that the peak memory is that of one run.
     let mut first = None;
@@ -257,6 +258,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         let out = Process::new(&exe)
             .args(["bench-case", spec])
             .args(if args.quick { &["--once"][..] } else { &[][..] })
+            .args(["--solver", args.solver.name()])
             .output()
             .with_context(|| format!("running the benchmark case {spec}"))?;
         if !out.status.success() {
@@ -379,14 +381,15 @@ fn markdown(results: &[CaseResult]) -> String {
     s
 }
 
-/// `nd`, `amd`, `dense`, or the distinct ones of several charts joined by `+`.
+/// `nd`, `amd`, `dense`, `multilevel`, or the distinct ones of several charts joined by `+`.
 fn orderings(charts: &[alof::pipeline::ChartReport]) -> String {
     let mut names: Vec<&str> = charts
         .iter()
-        .map(|c| match c.factor_ordering {
-            Some(alof::align::factor::OrderingKind::Amd) => "amd",
-            Some(alof::align::factor::OrderingKind::NestedDissection) => "nd",
-            None => "dense",
+        .map(|c| match (c.eigen_method, c.factor_ordering) {
+            (alof::align::eigen::EigenMethod::Multilevel, _) => "multilevel",
+            (_, Some(alof::align::factor::OrderingKind::Amd)) => "amd",
+            (_, Some(alof::align::factor::OrderingKind::NestedDissection)) => "nd",
+            (_, None) => "dense",
         })
         .collect();
     names.sort_unstable();

@@ -65,6 +65,7 @@ pub fn options(solve: &SolveArgs) -> Options {
         CutArg::Auto => CutMode::Auto,
         CutArg::Off => CutMode::Off,
     };
+    options.eigen.solver = solve.solver.solver();
     let mut refine = RefineOptions::default();
     refine.mode = solve.refine.mode();
     refine.energy = match solve.energy {

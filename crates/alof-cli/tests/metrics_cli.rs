@@ -231,3 +231,45 @@ fn flatten_prevents_overlaps_unless_allowed() {
     assert_eq!(counts[0], 0, "{counts:?}");
     assert!(counts[1] > 0, "{counts:?}");
 }
+
+#[test]
+fn solver_flag_picks_the_eigen_solver_and_the_report_says_which_ran() {
+    let dir = scratch("solver");
+    let mut figures = Vec::new();
+    for solver in ["multilevel", "direct"] {
+        let obj = dir.join(format!("{solver}.obj"));
+        let report = dir.join(format!("{solver}.json"));
+        ok(alof(&[
+            "demo",
+            "-o",
+            path_str(&obj),
+            "--vertices",
+            "20000",
+            "--solver",
+            solver,
+            "--json",
+            path_str(&report),
+            "--quiet",
+        ]));
+        let r = json(&report);
+        let chart = &r["charts"][0];
+        let levels = chart["eigen_levels"].as_array().unwrap();
+        if solver == "multilevel" {
+            assert_eq!(chart["eigen_method"], "multilevel LOBPCG");
+            assert!(levels.len() >= 2, "{levels:?}");
+            assert_eq!(levels[0], chart["vertices"]);
+        } else {
+            assert_eq!(chart["eigen_method"], "shift-invert block Lanczos");
+            assert!(levels.is_empty());
+        }
+        assert_eq!(chart["eigen_fell_back"], false);
+        figures.push(r["distortion"]["l2"].as_f64().unwrap());
+    }
+    assert!(
+        (figures[0] - figures[1]).abs() < 1e-5 * figures[1],
+        "L² {figures:?}"
+    );
+    let bad = alof(&["demo", "--solver", "fast", "--quiet"]);
+    assert!(!bad.status.success());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -11,8 +11,9 @@ use crate::Error;
 use faer::sparse::SparseColMat;
 
 use crate::align::aspect::{Normalization, normalize, triangle_area_3d};
-use crate::align::assemble::assemble;
-use crate::align::eigen::{EigenMethod, EigenOptions, smallest_nonconstant};
+use crate::align::assemble::{assemble, assemble_full};
+use crate::align::eigen::{EigenMethod, EigenOptions, Solver, smallest_nonconstant};
+use crate::align::multilevel::smallest_nonconstant_multilevel;
 use crate::align::patch::Patches;
 use crate::cut::plan::{Piece, flatten_component};
 use crate::cut::{CutMode, CutReport};
@@ -198,8 +199,14 @@ pub struct ChartReport {
     pub eigen_steps: usize,
     /// Linear solves.
     pub eigen_solves: usize,
-    /// Dense or sparse path.
+    /// Dense, direct sparse or multilevel path.
     pub eigen_method: EigenMethod,
+    /// Vertex counts of the multilevel hierarchy, finest first (empty for the direct paths).
+    pub eigen_levels: Vec<usize>,
+    /// LOBPCG iterations per multilevel level, finest first (empty for the direct paths).
+    pub eigen_level_iterations: Vec<usize>,
+    /// Whether the multilevel solve did not converge and the direct one ran instead.
+    pub eigen_fell_back: bool,
     /// Stored values of the Cholesky factor.
     pub factor_nnz: usize,
     /// The factor's fill-reducing ordering (`None` for the dense path).
@@ -481,20 +488,62 @@ fn flatten_chart_core(
     let s = Instant::now();
     let patches = Patches::build(mesh, &topo);
     t.flatten = s.elapsed();
-    let s = Instant::now();
-    let mut b = assemble(&patches, &topo);
-    t.assemble = s.elapsed();
     let degenerate_patches = patches.degenerate();
     let loops = topo.boundary_loops().to_vec();
     let boundary_loops = loops.len();
-    // The factorization is the memory peak: free what is no longer needed.
-    drop(patches);
-    drop(topo);
-    let nnz_b = b.val().len();
-    let mean_diag_b = crate::align::factor::mean_diagonal(&b);
     let start = best_fit_plane_coordinates(&mesh.positions);
-    let spectrum = smallest_nonconstant(&mut b, &start, Some(&mesh.positions), &options.eigen)?;
-    let b = keep_b.then_some(b);
+    let multilevel = options
+        .eigen
+        .solver
+        .multilevel_for(mesh.n_vertices(), &options.eigen);
+    let (spectrum, b, nnz_b, mean_diag_b) = if multilevel {
+        let s = Instant::now();
+        let full = assemble_full(&patches, &topo);
+        t.assemble = s.elapsed();
+        drop(patches);
+        let n = full.n();
+        let nnz_b = (full.nnz() + n) / 2;
+        let mean_diag_b = full.diagonal().iter().sum::<f64>() / n as f64;
+        let solved = smallest_nonconstant_multilevel(
+            &full,
+            &mesh.positions,
+            &topo,
+            &start,
+            &options.eigen,
+            &options.eigen.multilevel,
+        );
+        drop(topo);
+        match solved {
+            Ok(spectrum) => (
+                spectrum,
+                keep_b.then(|| full.to_lower()),
+                nnz_b,
+                mean_diag_b,
+            ),
+            // Auto falls back to the direct solve where the multilevel iteration does not
+            // reach its tolerance (curved charts whose λ₃ and λ₄ lie close together).
+            Err(Error::EigenNotConverged { .. }) if options.eigen.solver == Solver::Auto => {
+                let mut b = full.to_lower();
+                drop(full);
+                let mut spectrum =
+                    smallest_nonconstant(&mut b, &start, Some(&mesh.positions), &options.eigen)?;
+                spectrum.multilevel_fell_back = true;
+                (spectrum, keep_b.then_some(b), nnz_b, mean_diag_b)
+            }
+            Err(e) => return Err(e),
+        }
+    } else {
+        let s = Instant::now();
+        let mut b = assemble(&patches, &topo);
+        t.assemble = s.elapsed();
+        // The factorization is the memory peak: free what is no longer needed.
+        drop(patches);
+        drop(topo);
+        let nnz_b = b.val().len();
+        let mean_diag_b = crate::align::factor::mean_diagonal(&b);
+        let spectrum = smallest_nonconstant(&mut b, &start, Some(&mesh.positions), &options.eigen)?;
+        (spectrum, keep_b.then_some(b), nnz_b, mean_diag_b)
+    };
     t.symbolic = spectrum.time_symbolic;
     t.numeric = spectrum.time_numeric;
     t.eigen = spectrum.time_iterate;
@@ -553,6 +602,9 @@ fn flatten_chart_core(
         eigen_steps: spectrum.steps,
         eigen_solves: spectrum.solves,
         eigen_method: spectrum.method,
+        eigen_levels: spectrum.levels.clone(),
+        eigen_level_iterations: spectrum.level_iterations.clone(),
+        eigen_fell_back: spectrum.multilevel_fell_back,
         factor_nnz: spectrum.factor_nnz,
         factor_ordering: spectrum.ordering,
         surface_area: (0..mesh.n_triangles())

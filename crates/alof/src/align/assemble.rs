@@ -26,6 +26,26 @@ struct Block {
 /// diagonal entry stored).
 pub fn assemble(patches: &Patches, topo: &Topology) -> SparseColMat<u32, f64> {
     let n = patches.len();
+    let (col_ptr, row_idx, values) = assemble_columns(patches, topo, true);
+    let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+    SparseColMat::new(symbolic, values)
+}
+
+/// Assembles all of B (both triangles) in compressed rows, for the multilevel solve: B is
+/// symmetric, so its columns, built exactly as in [`assemble`], are its rows.
+pub fn assemble_full(patches: &Patches, topo: &Topology) -> crate::align::multilevel::Csr {
+    let (ptr, idx, val) = assemble_columns(patches, topo, false);
+    crate::align::multilevel::Csr {
+        ptr: ptr.into_iter().map(|p| p as usize).collect(),
+        idx,
+        val,
+    }
+}
+
+type Columns = (Vec<u32>, Vec<u32>, Vec<f64>);
+
+fn assemble_columns(patches: &Patches, topo: &Topology, lower_only: bool) -> Columns {
+    let n = patches.len();
     const CHUNK: usize = 1024;
     let blocks: Vec<Block> = (0..n.div_ceil(CHUNK))
         .into_par_iter()
@@ -33,8 +53,8 @@ pub fn assemble(patches: &Patches, topo: &Topology) -> SparseColMat<u32, f64> {
             let range = c * CHUNK..((c + 1) * CHUNK).min(n);
             let mut block = Block {
                 counts: Vec::with_capacity(range.len()),
-                rows: Vec::with_capacity(range.len() * 20),
-                vals: Vec::with_capacity(range.len() * 20),
+                rows: Vec::with_capacity(range.len() * if lower_only { 12 } else { 24 }),
+                vals: Vec::with_capacity(range.len() * if lower_only { 12 } else { 24 }),
             };
             let mut pairs: Vec<(u32, f64)> = Vec::with_capacity(64);
             for j in range {
@@ -46,7 +66,7 @@ pub fn assemble(patches: &Patches, topo: &Topology) -> SparseColMat<u32, f64> {
                         .position(|&v| v as usize == j)
                         .expect("j in patch i");
                     for (b, &row) in verts.iter().enumerate() {
-                        if row as usize >= j {
+                        if !lower_only || row as usize >= j {
                             pairs.push((row, patches.entry(i, b, a)));
                         }
                     }
@@ -55,7 +75,9 @@ pub fn assemble(patches: &Patches, topo: &Topology) -> SparseColMat<u32, f64> {
                 for &i in topo.ring(j) {
                     add_patch(i as usize);
                 }
-                pairs.sort_unstable_by_key(|p| p.0);
+                // Stable: equal rows keep their patch order, so the lower triangle sums the same
+                // numbers in the same order with and without the upper one (bit-equal B).
+                pairs.sort_by_key(|p| p.0);
                 let before = block.rows.len();
                 for &(row, val) in &pairs {
                     if block.rows.len() > before && *block.rows.last().expect("non-empty") == row {
@@ -83,8 +105,7 @@ pub fn assemble(patches: &Patches, topo: &Topology) -> SparseColMat<u32, f64> {
         row_idx.extend(b.rows);
         values.extend(b.vals);
     }
-    let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
-    SparseColMat::new(symbolic, values)
+    (col_ptr, row_idx, values)
 }
 
 /// y = B x for a symmetric matrix stored as its lower triangle (as [`assemble`] returns it).

@@ -53,6 +53,39 @@ pub struct EigenOptions {
     /// Parallelism of the numeric factorization; `None` (default) picks it by size (see
     /// `factor_parallelism`: sequential below 500k vertices, all cores above).
     pub par: Option<Par>,
+    /// Which solver the pipeline uses (default [`Solver::Auto`]).
+    pub solver: Solver,
+    /// Options of the multilevel solver.
+    pub multilevel: crate::align::multilevel::MultilevelOptions,
+}
+
+/// The eigen solver the pipeline runs on a chart.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Solver {
+    /// The multilevel solver from [`crate::align::multilevel::MultilevelOptions::from_vertices`]
+    /// vertices on, the direct one below.
+    #[default]
+    Auto,
+    /// Shift-invert Lanczos with a sparse Cholesky factor of the fine B (dense when small).
+    Direct,
+    /// The multilevel solve (LOBPCG with V-cycles), except on charts small enough for the dense
+    /// path.
+    Multilevel,
+}
+
+impl Solver {
+    /// Whether a chart of `n` vertices is solved by the multilevel path.
+    pub fn multilevel_for(self, n: usize, options: &EigenOptions) -> bool {
+        let dense = n
+            <= options
+                .dense_below
+                .max(options.block_size * (options.max_steps + 1) + 2);
+        match self {
+            Solver::Direct => false,
+            Solver::Multilevel => !dense,
+            Solver::Auto => !dense && n >= options.multilevel.from_vertices,
+        }
+    }
 }
 
 impl Default for EigenOptions {
@@ -65,6 +98,8 @@ impl Default for EigenOptions {
             dense_below: 300,
             seed: 0x5eed,
             par: None,
+            solver: Solver::Auto,
+            multilevel: crate::align::multilevel::MultilevelOptions::default(),
         }
     }
 }
@@ -76,6 +111,8 @@ pub enum EigenMethod {
     Dense,
     /// Shift-invert block Lanczos with a sparse Cholesky factor.
     ShiftInvertLanczos,
+    /// The multilevel solve of [`crate::align::multilevel`] (LOBPCG with V-cycles).
+    Multilevel,
 }
 
 /// The two wanted eigenpairs of B and how they were obtained.
@@ -108,6 +145,13 @@ pub struct Spectrum {
     pub time_numeric: Duration,
     /// Time of the Krylov iteration (or the dense solve).
     pub time_iterate: Duration,
+    /// Vertex counts of the multilevel hierarchy, finest first (empty for the direct paths).
+    pub levels: Vec<usize>,
+    /// LOBPCG iterations per level, finest first (empty for the direct paths).
+    pub level_iterations: Vec<usize>,
+    /// Whether the multilevel solve was tried first and did not converge (then the direct
+    /// solve ran and these figures are its).
+    pub multilevel_fell_back: bool,
 }
 
 /// SplitMix64: a tiny, well-mixed deterministic generator for the start block.
@@ -324,6 +368,9 @@ fn lanczos(
                 time_symbolic: t1 - t0,
                 time_numeric: t2 - t1,
                 time_iterate: t3 - t2,
+                levels: Vec::new(),
+                level_iterations: Vec::new(),
+                multilevel_fell_back: false,
             });
         }
         v.resize_with(n, m + p, |_, _| 0.0);
@@ -439,6 +486,9 @@ fn dense(b: &SparseColMat<u32, f64>) -> Result<Spectrum, Error> {
         time_symbolic: Duration::ZERO,
         time_numeric: Duration::ZERO,
         time_iterate: t0.elapsed(),
+        levels: Vec::new(),
+        level_iterations: Vec::new(),
+        multilevel_fell_back: false,
     })
 }
 

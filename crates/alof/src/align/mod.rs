@@ -5,11 +5,14 @@
 //! - [`factor`]: sparse Cholesky of B + δI, symbolic analysis kept apart for reuse.
 //! - [`ordering`]: geometric nested dissection, the fill-reducing ordering of B's factor.
 //! - [`eigen`]: the eigenvectors of λ₂ and λ₃ (Eqs. 5–7), constant deflated.
+//! - [`multilevel`]: the same eigenvectors for large charts by a multilevel solve (LOBPCG
+//!   with V-cycles on Galerkin coarse levels), without factoring the fine B.
 //! - [`aspect`]: the global 2×2 correction of the result's aspect (not in the paper).
 
 pub mod aspect;
 pub mod assemble;
 pub mod eigen;
 pub mod factor;
+pub mod multilevel;
 pub mod ordering;
 pub mod patch;

@@ -1,0 +1,96 @@
+//! The multilevel eigen solve in the pipeline: the same map as the direct solve, the report
+//! says which ran, and `Solver::Auto` falls back to the direct solve where the multilevel one
+//! does not converge.
+
+use alof::align::eigen::{EigenMethod, Solver};
+use alof::io::RawMesh;
+use alof::shapes::bumpy_disk_with_holes;
+use alof::{Options, Parameterization, parameterize};
+
+fn run(mesh: &alof::mesh::TriMesh, options: &Options) -> Parameterization {
+    parameterize(
+        &RawMesh::from_triangles(mesh.positions.clone(), &mesh.triangles),
+        options,
+    )
+    .unwrap()
+}
+
+fn with_solver(solver: Solver) -> Options {
+    let mut options = Options::default();
+    options.eigen.solver = solver;
+    options.eigen.multilevel.coarsest = 2_000;
+    options
+}
+
+#[test]
+fn multilevel_and_direct_give_the_same_map_quality() {
+    let mesh = bumpy_disk_with_holes(40_000, 3, 11);
+    let ml = run(&mesh, &with_solver(Solver::Multilevel));
+    let direct = run(&mesh, &with_solver(Solver::Direct));
+    let (c, d) = (&ml.charts[0], &direct.charts[0]);
+    assert_eq!(c.eigen_method, EigenMethod::Multilevel);
+    assert_eq!(d.eigen_method, EigenMethod::ShiftInvertLanczos);
+    assert!(c.eigen_levels.len() >= 3 && c.eigen_levels[0] == mesh.n_vertices());
+    assert_eq!(c.eigen_level_iterations.len(), c.eigen_levels.len());
+    assert!(d.eigen_levels.is_empty() && !c.eigen_fell_back);
+    // The paper's map itself (before refinement) and the final one.
+    for (a, b) in [
+        (&c.distortion_raw, &d.distortion_raw),
+        (&ml.distortion, &direct.distortion),
+    ] {
+        assert!(
+            (a.l2 - b.l2).abs() < 1e-5 * b.l2,
+            "L² {} against {}",
+            a.l2,
+            b.l2
+        );
+        assert!(
+            (a.linf - b.linf).abs() < 1e-3 * b.linf,
+            "L∞ {} against {}",
+            a.linf,
+            b.linf
+        );
+        assert_eq!(a.flipped, b.flipped);
+    }
+    assert_eq!(ml.distortion.flipped, 0);
+}
+
+#[test]
+fn auto_falls_back_to_the_direct_solve_when_the_iteration_fails() {
+    let mesh = bumpy_disk_with_holes(20_000, 2, 5);
+    let mut auto = with_solver(Solver::Auto);
+    auto.eigen.multilevel.from_vertices = 0;
+    auto.eigen.multilevel.max_iterations = 1;
+    let fell_back = run(&mesh, &auto);
+    let direct = run(&mesh, &with_solver(Solver::Direct));
+    let c = &fell_back.charts[0];
+    assert!(c.eigen_fell_back);
+    assert_eq!(c.eigen_method, EigenMethod::ShiftInvertLanczos);
+    assert_eq!(
+        fell_back.uv, direct.uv,
+        "the fallback is the direct solve, bit for bit"
+    );
+    // Forced, the same failure is an error.
+    let mut forced = auto.clone();
+    forced.eigen.solver = Solver::Multilevel;
+    let err = parameterize(
+        &RawMesh::from_triangles(mesh.positions.clone(), &mesh.triangles),
+        &forced,
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("did not converge"), "{err}");
+}
+
+#[test]
+fn auto_picks_the_solver_by_chart_size() {
+    let options = Options::default();
+    let e = &options.eigen;
+    assert!(!Solver::Auto.multilevel_for(100_000, e));
+    assert!(Solver::Auto.multilevel_for(e.multilevel.from_vertices, e));
+    assert!(Solver::Multilevel.multilevel_for(5_000, e));
+    assert!(
+        !Solver::Multilevel.multilevel_for(50, e),
+        "tiny charts stay dense"
+    );
+    assert!(!Solver::Direct.multilevel_for(10_000_000, e));
+}
