@@ -207,6 +207,8 @@ pub struct ChartReport {
     pub eigen_level_iterations: Vec<usize>,
     /// Whether the multilevel solve did not converge and the direct one ran instead.
     pub eigen_fell_back: bool,
+    /// The multilevel solve's estimated subspace angle (`None` for the direct paths).
+    pub eigen_subspace_estimate: Option<f64>,
     /// Stored values of the Cholesky factor.
     pub factor_nnz: usize,
     /// The factor's fill-reducing ordering (`None` for the dense path).
@@ -504,6 +506,7 @@ fn flatten_chart_core(
         let n = full.n();
         let nnz_b = (full.nnz() + n) / 2;
         let mean_diag_b = full.diagonal().iter().sum::<f64>() / n as f64;
+        let attempt = Instant::now();
         let solved = smallest_nonconstant_multilevel(
             &full,
             &mesh.positions,
@@ -521,13 +524,16 @@ fn flatten_chart_core(
                 mean_diag_b,
             ),
             // Auto falls back to the direct solve where the multilevel iteration does not
-            // reach its tolerance (curved charts whose λ₃ and λ₄ lie close together).
-            Err(Error::EigenNotConverged { .. }) if options.eigen.solver == Solver::Auto => {
+            // reach its tolerance (strongly curved charts) or fails numerically; the failed
+            // attempt's time is counted in the eigen stage.
+            Err(_) if options.eigen.solver == Solver::Auto => {
+                let spent = attempt.elapsed();
                 let mut b = full.to_lower();
                 drop(full);
                 let mut spectrum =
                     smallest_nonconstant(&mut b, &start, Some(&mesh.positions), &options.eigen)?;
                 spectrum.multilevel_fell_back = true;
+                spectrum.time_iterate += spent;
                 (spectrum, keep_b.then_some(b), nnz_b, mean_diag_b)
             }
             Err(e) => return Err(e),
@@ -605,6 +611,7 @@ fn flatten_chart_core(
         eigen_levels: spectrum.levels.clone(),
         eigen_level_iterations: spectrum.level_iterations.clone(),
         eigen_fell_back: spectrum.multilevel_fell_back,
+        eigen_subspace_estimate: spectrum.subspace_estimate,
         factor_nnz: spectrum.factor_nnz,
         factor_ordering: spectrum.ordering,
         surface_area: (0..mesh.n_triangles())

@@ -14,7 +14,40 @@
 //! so the principal axis of its vertices lies along u (a deterministic sign rule), and scaled
 //! so that its area equals the surface area (UV units = input length units).
 
+use rayon::prelude::*;
+
 use crate::metrics::metric_tensor;
+
+/// Triangles per parallel task of the sums below; the partial sums are added in chunk order,
+/// so every sum is the same whatever the thread timing.
+const CHUNK: usize = 8192;
+
+/// Σ_t f(t) over the triangles, in parallel, deterministic.
+fn sum_over<const K: usize>(
+    triangles: &[[u32; 3]],
+    f: impl Fn(&[u32; 3]) -> [f64; K] + Sync,
+) -> [f64; K] {
+    let partial: Vec<[f64; K]> = triangles
+        .par_chunks(CHUNK)
+        .map(|chunk| {
+            let mut s = [0.0; K];
+            for t in chunk {
+                let v = f(t);
+                for k in 0..K {
+                    s[k] += v[k];
+                }
+            }
+            s
+        })
+        .collect();
+    let mut total = [0.0; K];
+    for p in partial {
+        for k in 0..K {
+            total[k] += p[k];
+        }
+    }
+    total
+}
 
 /// H = Σ_T A₃(T) G_T over triangles with a non-degenerate UV image, as [a, b, c].
 /// `None` where no triangle has one or H is not positive definite.
@@ -23,19 +56,17 @@ pub fn stretch_tensor(
     triangles: &[[u32; 3]],
     uv: &[[f64; 2]],
 ) -> Option<[f64; 3]> {
-    let mut h = [0.0f64; 3];
-    for tri in triangles {
+    let h = sum_over(triangles, |tri| {
         let p = tri.map(|v| positions[v as usize]);
         let q = tri.map(|v| uv[v as usize]);
-        if let Some(g) = metric_tensor(p, q) {
-            let area = triangle_area_3d(p);
-            if g.iter().all(|x| x.is_finite()) {
-                for k in 0..3 {
-                    h[k] += area * g[k];
-                }
+        match metric_tensor(p, q) {
+            Some(g) if g.iter().all(|x| x.is_finite()) => {
+                let area = triangle_area_3d(p);
+                [area * g[0], area * g[1], area * g[2]]
             }
+            _ => [0.0; 3],
         }
-    }
+    });
     let det = h[0] * h[2] - h[1] * h[1];
     (h[0] > 0.0 && det > 0.0 && det.is_finite()).then_some(h)
 }
@@ -100,10 +131,7 @@ pub fn normalize(
         apply(m, uv);
         aspect = Some(m);
     }
-    let signed: f64 = triangles
-        .iter()
-        .map(|t| signed_area_uv(t.map(|v| uv[v as usize])))
-        .sum();
+    let [signed] = sum_over(triangles, |t| [signed_area_uv(t.map(|v| uv[v as usize]))]);
     let reflected = signed < 0.0;
     if reflected {
         uv.iter_mut().for_each(|p| p[0] = -p[0]);
@@ -124,14 +152,13 @@ pub fn normalize(
     let (s, co) = (-angle).sin_cos();
     let rot = [[co, -s], [s, co]];
     apply(rot, uv);
-    let area_3d: f64 = triangles
-        .iter()
-        .map(|t| triangle_area_3d(t.map(|v| positions[v as usize])))
-        .sum();
-    let area_uv: f64 = triangles
-        .iter()
-        .map(|t| signed_area_uv(t.map(|v| uv[v as usize])).abs())
-        .sum();
+    let uv_now: &[[f64; 2]] = uv;
+    let [area_3d, area_uv] = sum_over(triangles, |t| {
+        [
+            triangle_area_3d(t.map(|v| positions[v as usize])),
+            signed_area_uv(t.map(|v| uv_now[v as usize])).abs(),
+        ]
+    });
     let scale = if area_uv > 0.0 && area_3d > 0.0 {
         (area_3d / area_uv).sqrt()
     } else {

@@ -56,7 +56,7 @@ fn assemble_columns(patches: &Patches, topo: &Topology, lower_only: bool) -> Col
                 rows: Vec::with_capacity(range.len() * if lower_only { 12 } else { 24 }),
                 vals: Vec::with_capacity(range.len() * if lower_only { 12 } else { 24 }),
             };
-            let mut pairs: Vec<(u32, f64)> = Vec::with_capacity(64);
+            let mut pairs: Vec<(u32, u32, f64)> = Vec::with_capacity(64);
             for j in range {
                 pairs.clear();
                 let mut add_patch = |i: usize| {
@@ -67,7 +67,8 @@ fn assemble_columns(patches: &Patches, topo: &Topology, lower_only: bool) -> Col
                         .expect("j in patch i");
                     for (b, &row) in verts.iter().enumerate() {
                         if !lower_only || row as usize >= j {
-                            pairs.push((row, patches.entry(i, b, a)));
+                            let seq = pairs.len() as u32;
+                            pairs.push((row, seq, patches.entry(i, b, a)));
                         }
                     }
                 };
@@ -75,11 +76,12 @@ fn assemble_columns(patches: &Patches, topo: &Topology, lower_only: bool) -> Col
                 for &i in topo.ring(j) {
                     add_patch(i as usize);
                 }
-                // Stable: equal rows keep their patch order, so the lower triangle sums the same
-                // numbers in the same order with and without the upper one (bit-equal B).
-                pairs.sort_by_key(|p| p.0);
+                // Equal rows keep their patch order (the sequence number breaks ties), so the
+                // lower triangle sums the same numbers in the same order with and without the
+                // upper one: `assemble` and `assemble_full` give bit-equal entries.
+                pairs.sort_unstable_by_key(|p| (p.0, p.1));
                 let before = block.rows.len();
-                for &(row, val) in &pairs {
+                for &(row, _, val) in &pairs {
                     if block.rows.len() > before && *block.rows.last().expect("non-empty") == row {
                         *block.vals.last_mut().expect("non-empty") += val;
                     } else {

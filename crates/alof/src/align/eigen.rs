@@ -149,16 +149,19 @@ pub struct Spectrum {
     pub levels: Vec<usize>,
     /// LOBPCG iterations per level, finest first (empty for the direct paths).
     pub level_iterations: Vec<usize>,
+    /// The multilevel solve's estimate of the angle between its subspace and the wanted
+    /// eigenvectors' (`None` for the direct paths, whose residual tolerance is far tighter).
+    pub subspace_estimate: Option<f64>,
     /// Whether the multilevel solve was tried first and did not converge (then the direct
     /// solve ran and these figures are its).
     pub multilevel_fell_back: bool,
 }
 
 /// SplitMix64: a tiny, well-mixed deterministic generator for the start block.
-struct SplitMix64(u64);
+pub(crate) struct SplitMix64(pub(crate) u64);
 
 impl SplitMix64 {
-    fn next_f64(&mut self) -> f64 {
+    pub(crate) fn next_f64(&mut self) -> f64 {
         self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
@@ -371,6 +374,7 @@ fn lanczos(
                 levels: Vec::new(),
                 level_iterations: Vec::new(),
                 multilevel_fell_back: false,
+                subspace_estimate: None,
             });
         }
         v.resize_with(n, m + p, |_, _| 0.0);
@@ -489,6 +493,7 @@ fn dense(b: &SparseColMat<u32, f64>) -> Result<Spectrum, Error> {
         levels: Vec::new(),
         level_iterations: Vec::new(),
         multilevel_fell_back: false,
+        subspace_estimate: None,
     })
 }
 

@@ -210,6 +210,9 @@ pub(crate) fn coarsen(
 fn select(graph: &Graph, radius: usize) -> (Vec<u32>, Vec<u32>) {
     let n = graph.n();
     let mut covered = vec![false; n];
+    // `stamp[u] == seed + 1`: u already reached from this seed (the search expands through
+    // vertices an earlier seed covered, so that the whole ball of `radius` edges is covered).
+    let mut stamp = vec![0u32; n];
     let mut coarse = Vec::new();
     let mut frontier = Vec::new();
     let mut next = Vec::new();
@@ -217,15 +220,18 @@ fn select(graph: &Graph, radius: usize) -> (Vec<u32>, Vec<u32>) {
         if covered[v] {
             continue;
         }
+        let mark = coarse.len() as u32 + 1;
         coarse.push(v as u32);
         covered[v] = true;
+        stamp[v] = mark;
         frontier.clear();
         frontier.push(v as u32);
         for _ in 0..radius {
             next.clear();
             for &u in &frontier {
                 for &w in graph.neighbours(u as usize) {
-                    if !covered[w as usize] {
+                    if stamp[w as usize] != mark {
+                        stamp[w as usize] = mark;
                         covered[w as usize] = true;
                         next.push(w);
                     }
@@ -250,13 +256,9 @@ fn select(graph: &Graph, radius: usize) -> (Vec<u32>, Vec<u32>) {
             }
         }
     }
-    // A vertex unreachable from every coarse vertex cannot exist: each is its own seed or
-    // covered from one. (The graph of one chart is connected, but stay total anyway.)
-    for (v, a) in aggregate.iter_mut().enumerate() {
-        if *a == u32::MAX {
-            *a = coarse.partition_point(|&c| (c as usize) < v) as u32;
-        }
-    }
+    // Every vertex is reached: the chart's graph is connected, and a vertex of another
+    // component would have been a seed itself.
+    debug_assert!(aggregate.iter().all(|&a| a != u32::MAX));
     (coarse, aggregate)
 }
 
@@ -268,10 +270,12 @@ fn dot3(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
-/// The two principal directions (largest variance) of points around `centre`: an orthonormal
-/// basis of the plane normal to the eigenvector of the smallest eigenvalue of their 3×3
-/// scatter matrix C (closed form: the eigenvalues by the trigonometric formula for symmetric
-/// 3×3 matrices, the eigenvector as the largest cross product of two rows of C − λI).
+/// An orthonormal basis of the plane of least variance of `pts` about `centre` (the
+/// fine vertex itself, not the centroid): the plane normal to the eigenvector of the smallest
+/// eigenvalue of their 3×3 scatter matrix C (closed form: the eigenvalues by the
+/// trigonometric formula for symmetric 3×3 matrices, the eigenvector as the largest cross
+/// product of two rows of C − λI). The pair within the plane is arbitrary; the affine fit
+/// does not depend on it. `pts` are all the candidates, not only the `support` nearest.
 fn tangent_frame(centre: [f64; 3], pts: &[[f64; 3]]) -> Option<([f64; 3], [f64; 3])> {
     let mut c = [[0.0f64; 3]; 3];
     for &p in pts {
@@ -429,7 +433,16 @@ fn interpolation(
                 all.clear();
                 all.extend(cand.iter().map(|c| coarse_points[c.1 as usize]));
                 cand.truncate(support.clamp(1, 255));
-                let floor = cand[0].0.max(f64::MIN_POSITIVE) * 1e-6;
+                // A coarse vertex at v's own position (the two sides of a seam, a split pinched
+                // vertex) gives v its value: 1/d² would be infinite.
+                let near = 1e-12 * cand.last().map_or(0.0, |c| c.0);
+                if cand[0].0 <= near {
+                    out.idx.push(cand[0].1);
+                    out.val.push(1.0);
+                    out.counts.push(1);
+                    continue;
+                }
+                let floor = cand[0].0 * 1e-6;
                 phi.clear();
                 phi.extend(cand.iter().map(|c| 1.0 / c.0.max(floor)));
                 let affine = if cand.len() >= 3 {
@@ -600,6 +613,65 @@ mod tests {
                 "radius {radius}: {missed} rows not exact"
             );
             assert!(worst < 0.5, "worst {worst}");
+        }
+    }
+
+    #[test]
+    fn coarse_vertices_are_more_than_radius_edges_apart_and_cover_everything() {
+        let mesh = flat_irregular(60, 50, 2, 3);
+        let g = Graph::from_topology(&Topology::build(&mesh).unwrap());
+        let n = g.n();
+        for radius in [1, 2, 3] {
+            let (coarse, aggregate) = select(&g, radius);
+            let mut is_coarse = vec![false; n];
+            coarse.iter().for_each(|&c| is_coarse[c as usize] = true);
+            // Breadth-first distances from every coarse vertex up to `radius`.
+            for &c in &coarse {
+                let mut dist = vec![usize::MAX; n];
+                dist[c as usize] = 0;
+                let mut queue = std::collections::VecDeque::from([c]);
+                while let Some(u) = queue.pop_front() {
+                    let d = dist[u as usize];
+                    if d == radius {
+                        continue;
+                    }
+                    for &w in g.neighbours(u as usize) {
+                        if dist[w as usize] == usize::MAX {
+                            dist[w as usize] = d + 1;
+                            queue.push_back(w);
+                        }
+                    }
+                }
+                for v in 0..n {
+                    assert!(
+                        v == c as usize || !is_coarse[v] || dist[v] == usize::MAX,
+                        "radius {radius}: coarse {c} and {v} are {} edges apart",
+                        dist[v]
+                    );
+                }
+            }
+            assert!(aggregate.iter().all(|&a| (a as usize) < coarse.len()));
+        }
+    }
+
+    #[test]
+    fn coincident_points_get_weight_one_not_nan() {
+        // A seam: the cut duplicates vertices along it, so a fine vertex can sit exactly on a
+        // coarse vertex of the other side.
+        use crate::cut::graph::EdgeGraph;
+        let sphere = crate::shapes::uv_sphere(1.0, 160, 80);
+        let graph = EdgeGraph::new(&sphere);
+        let mut seam = vec![false; graph.n_edges()];
+        assert!(crate::cut::open_closed(&graph, &mut seam));
+        let mesh = crate::cut::cut_along(&sphere, &graph, &seam).mesh;
+        let topo = Topology::build(&mesh).unwrap();
+        let b = Csr::from_lower(&assemble(&Patches::build(&mesh, &topo), &topo));
+        let mut level = (b, mesh.positions.clone(), Graph::from_topology(&topo));
+        for _ in 0..3 {
+            let c = coarsen(&level.0, &level.1, &level.2, 2, 4);
+            assert!(c.p.rows.val.iter().all(|w| w.is_finite()));
+            assert!(c.b.val.iter().all(|w| w.is_finite()));
+            level = (c.b, c.points, c.graph);
         }
     }
 

@@ -12,6 +12,16 @@ use rayon::prelude::*;
 /// Rows per parallel task in the products below.
 pub(crate) const ROW_CHUNK: usize = 4096;
 
+/// The sum of per-chunk partial sums, added in chunk order: the same whatever the thread
+/// timing (a rayon `reduce` or `sum` adds in an order that depends on work stealing).
+pub(crate) fn ordered_sum(partial: &[Vec<f64>], m: usize) -> Vec<f64> {
+    let mut total = vec![0.0; m];
+    for p in partial {
+        total.iter_mut().zip(p).for_each(|(a, b)| *a += b);
+    }
+    total
+}
+
 /// A square sparse matrix in compressed rows with sorted column indices (for B, symmetric,
 /// both triangles stored).
 #[derive(Clone, Debug)]
@@ -63,10 +73,8 @@ impl Block {
                 }
                 s
             })
-            .reduce(
-                || vec![0.0; m],
-                |a, b| a.iter().zip(&b).map(|(x, y)| x + y).collect(),
-            );
+            .collect::<Vec<_>>();
+        let sums = ordered_sum(&sums, m);
         let means: Vec<f64> = sums.iter().map(|s| s / self.n as f64).collect();
         self.data.par_chunks_mut(ROW_CHUNK * m).for_each(|chunk| {
             for row in chunk.chunks_exact_mut(m) {
@@ -95,10 +103,8 @@ impl Block {
                 }
                 s
             })
-            .reduce(
-                || vec![0.0; m],
-                |a, b| a.iter().zip(&b).map(|(x, y)| x + y).collect(),
-            );
+            .collect::<Vec<_>>();
+        let sums = ordered_sum(&sums, m);
         let means: Vec<f64> = sums.iter().map(|s| s / total).collect();
         self.data.par_chunks_mut(ROW_CHUNK * m).for_each(|chunk| {
             for row in chunk.chunks_exact_mut(m) {
@@ -157,7 +163,8 @@ impl Csr {
     /// sorted), as [`crate::align::assemble::assemble`] returns it. Every row comes out sorted:
     /// row i receives its entries left of the diagonal from the columns j < i in increasing j,
     /// then its own column.
-    pub fn from_lower(b: &SparseColMat<u32, f64>) -> Csr {
+    #[cfg(test)]
+    pub(crate) fn from_lower(b: &SparseColMat<u32, f64>) -> Csr {
         let n = b.ncols();
         let col_ptr = b.symbolic().col_ptr();
         let row_idx = b.symbolic().row_idx();
@@ -229,6 +236,11 @@ impl Csr {
                     .sum::<f64>()
             })
             .fold(0.0, f64::max)
+    }
+
+    /// The mean of the diagonal entries (the scale the eigenvalues compare to).
+    pub fn mean_diagonal(&self) -> f64 {
+        self.diagonal().iter().sum::<f64>() / self.n().max(1) as f64
     }
 
     /// The diagonal entries (0 where none is stored).

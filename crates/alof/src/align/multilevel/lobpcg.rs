@@ -18,25 +18,34 @@
 //! - ‖T R‖_F over the wanted columns, divided by the relative gap (θ_guard − θ_wanted) /
 //!   θ_guard. For T ≈ B⁻¹, T R ≈ (1 − θ/λ) e for an error e along an eigenvector of λ, so this
 //!   measures e, up to how well the V-cycle approximates B⁻¹.
-//! - The tail of the step sizes, s_k ρ / (1 − ρ) with ρ = s_k / s_(k−1), where s_k = ‖P‖ over
-//!   the wanted columns is how far the subspace moved in step k. It does not trust T: on
-//!   face.obj, T underestimated the error 40× and only this estimate caught it.
+//! - The tail of the step sizes, s_k ρ / (1 − ρ) with ρ = s_k / s_(k−1) (infinite while
+//!   ρ ≥ 0.99), where s_k = ‖P‖ over the wanted columns is the size of step k's new directions
+//!   (the part of the new X that came from W and the old P; a rotation within X is not
+//!   counted). It does not trust T: on face.obj, T underestimated the error 40× and only
+//!   this estimate caught it.
 //!
-//! It also stops, converged, when ‖R‖ reaches its rounding floor. It stops unconverged, with
-//! [`Error::EigenNotConverged`], after `STALL` steps without a new best estimate, or after
-//! `max_iterations`. The residual bound ‖R‖ / gap (Davis–Kahan) is not used: the error we
-//! measured against the direct solve was 2.3e-6 at 1M vertices where that bound said 20.
+//! On the coarse levels (a mass M ≠ I) both are Euclidean norms of M-normalised vectors,
+//! smaller than an angle by about √M; `coarse_tolerance` is therefore only nominal there.
+//!
+//! When ‖R‖ reaches its rounding floor it cannot shrink further (and T R and the step sizes
+//! are rounding amplified): the iteration stops, converged if the Davis–Kahan bound
+//! ‖R‖ / (θ_guard − θ_wanted) meets the tolerance (a flat mesh, whose plane coordinates P
+//! reproduces exactly, ends here). It stops unconverged, with
+//! [`Error::EigenNotConverged`] (whose `residuals` then holds the estimate), at the floor
+//! otherwise, after `STALL` steps without a new best estimate, or after `max_iterations`. Away
+//! from the floor the Davis–Kahan bound is not used: the error we measured against the
+//! direct solve was 2.3e-6 at 1M vertices where that bound said 20.
 
 use faer::{Mat, Side};
 use rayon::prelude::*;
 
 use crate::Error;
-use crate::align::multilevel::csr::{Block, Csr, MAX_BLOCK, ROW_CHUNK};
+use crate::align::multilevel::csr::{Block, Csr, MAX_BLOCK, ROW_CHUNK, ordered_sum};
 
 /// Gram eigenvalues below this fraction of the largest are dropped by SVQB.
 const DROP: f64 = 1e-13;
 
-/// Steps without a new best residual after which the iteration stops.
+/// Steps without a new best estimate after which the iteration stops.
 const STALL: usize = 4;
 
 /// What the iteration found.
@@ -45,8 +54,8 @@ pub(crate) struct Solution {
     pub(crate) x: Block,
     pub(crate) theta: Vec<f64>,
     pub(crate) iterations: usize,
-    /// ‖T R‖_F of the wanted block at the end: the estimated subspace angle.
-    pub(crate) relative_residual: f64,
+    /// The larger of the two subspace-angle estimates at the end (module docs).
+    pub(crate) subspace_estimate: f64,
 }
 
 fn symmetric_eigen(h: &[f64], k: usize) -> Result<(Vec<f64>, Vec<f64>), Error> {
@@ -127,48 +136,73 @@ impl Space<'_> {
         self.s.iter().map(|b| b.m).sum()
     }
 
-    fn gather(parts: &[&Block], i: usize, out: &mut [f64]) {
+    /// Row i of S (or B S) into a fixed-size array.
+    #[inline]
+    fn gather_k<const K: usize>(parts: &[&Block], i: usize) -> [f64; K] {
+        let mut out = [0.0; K];
         let mut at = 0;
         for p in parts {
             out[at..at + p.m].copy_from_slice(p.row(i));
             at += p.m;
         }
+        out
     }
 
-    /// G = SᵀS and G_B = SᵀBS in one pass over the rows (summed over chunks in order).
+    /// G = SᵀMS and G_B = SᵀBS in one pass over the rows (summed over chunks in order). Both
+    /// are symmetric (G_B up to rounding, which Rayleigh–Ritz symmetrises away): only the upper
+    /// triangles are accumulated, then mirrored.
     fn grams(&self, mass: Option<&[f64]>) -> (Vec<f64>, Vec<f64>) {
-        let k = self.k();
+        match self.k() {
+            3 => self.grams_k::<3>(mass),
+            4 => self.grams_k::<4>(mass),
+            6 => self.grams_k::<6>(mass),
+            8 => self.grams_k::<8>(mass),
+            9 => self.grams_k::<9>(mass),
+            12 => self.grams_k::<12>(mass),
+            k => panic!("search space of {k} columns"),
+        }
+    }
+
+    fn grams_k<const K: usize>(&self, mass: Option<&[f64]>) -> (Vec<f64>, Vec<f64>) {
         let n = self.s[0].n;
         let chunks = n.div_ceil(ROW_CHUNK);
-        let partial: Vec<(Vec<f64>, Vec<f64>)> = (0..chunks)
+        type Pair<const K: usize> = ([[f64; K]; K], [[f64; K]; K]);
+        let partial: Vec<Pair<K>> = (0..chunks)
             .into_par_iter()
             .map(|c| {
-                let mut g = vec![0.0; k * k];
-                let mut gb = vec![0.0; k * k];
-                let mut si = vec![0.0; k];
-                let mut bsi = vec![0.0; k];
+                let mut g = [[0.0; K]; K];
+                let mut gb = [[0.0; K]; K];
                 for i in c * ROW_CHUNK..((c + 1) * ROW_CHUNK).min(n) {
-                    Self::gather(&self.s, i, &mut si);
-                    Self::gather(&self.bs, i, &mut bsi);
+                    let si = Self::gather_k::<K>(&self.s, i);
+                    let bsi = Self::gather_k::<K>(&self.bs, i);
                     let mi = mass.map_or(1.0, |m| m[i]);
-                    for a in 0..k {
+                    for a in 0..K {
                         let x = si[a];
                         let xm = x * mi;
-                        let (ga, gba) = (&mut g[a * k..(a + 1) * k], &mut gb[a * k..(a + 1) * k]);
-                        for b in 0..k {
-                            ga[b] += xm * si[b];
-                            gba[b] += x * bsi[b];
+                        for b in a..K {
+                            g[a][b] += xm * si[b];
+                            gb[a][b] += x * bsi[b];
                         }
                     }
                 }
                 (g, gb)
             })
             .collect();
-        let mut g = vec![0.0; k * k];
-        let mut gb = vec![0.0; k * k];
+        let mut g = vec![0.0; K * K];
+        let mut gb = vec![0.0; K * K];
         for (pg, pgb) in &partial {
-            g.iter_mut().zip(pg).for_each(|(a, b)| *a += b);
-            gb.iter_mut().zip(pgb).for_each(|(a, b)| *a += b);
+            for a in 0..K {
+                for b in a..K {
+                    g[a * K + b] += pg[a][b];
+                    gb[a * K + b] += pgb[a][b];
+                }
+            }
+        }
+        for a in 0..K {
+            for b in 0..a {
+                g[a * K + b] = g[b * K + a];
+                gb[a * K + b] = gb[b * K + a];
+            }
         }
         (g, gb)
     }
@@ -176,40 +210,72 @@ impl Space<'_> {
     /// X' = S C, BX' = BS C, P' = S C', BP' = BS C' with C' = C with its first m rows
     /// zeroed (the part of the step that came from W and P), in one pass.
     fn combine(&self, c: &[f64], m: usize, out: [&mut Block; 4]) {
-        let k = self.k();
+        match (self.k(), m) {
+            (3, 3) => self.combine_k::<3, 3>(c, out),
+            (6, 3) => self.combine_k::<6, 3>(c, out),
+            (9, 3) => self.combine_k::<9, 3>(c, out),
+            (4, 4) => self.combine_k::<4, 4>(c, out),
+            (8, 4) => self.combine_k::<8, 4>(c, out),
+            (12, 4) => self.combine_k::<12, 4>(c, out),
+            (k, m) => panic!("search space of {k} columns, block {m}"),
+        }
+    }
+
+    fn combine_k<const K: usize, const M: usize>(&self, c: &[f64], out: [&mut Block; 4]) {
+        let mut cf = [[0.0; M]; K];
+        for (l, row) in cf.iter_mut().enumerate() {
+            row.copy_from_slice(&c[l * M..(l + 1) * M]);
+        }
         let [x, bx, p, bp] = out;
         x.data
-            .par_chunks_mut(ROW_CHUNK * m)
-            .zip(bx.data.par_chunks_mut(ROW_CHUNK * m))
-            .zip(p.data.par_chunks_mut(ROW_CHUNK * m))
-            .zip(bp.data.par_chunks_mut(ROW_CHUNK * m))
+            .par_chunks_mut(ROW_CHUNK * M)
+            .zip(bx.data.par_chunks_mut(ROW_CHUNK * M))
+            .zip(p.data.par_chunks_mut(ROW_CHUNK * M))
+            .zip(bp.data.par_chunks_mut(ROW_CHUNK * M))
             .enumerate()
             .for_each(|(chunk, (((xc, bxc), pc), bpc))| {
-                let mut si = vec![0.0; k];
-                let mut bsi = vec![0.0; k];
-                for r in 0..xc.len() / m {
+                for r in 0..xc.len() / M {
                     let i = chunk * ROW_CHUNK + r;
-                    Self::gather(&self.s, i, &mut si);
-                    Self::gather(&self.bs, i, &mut bsi);
-                    for j in 0..m {
-                        let (mut a, mut b, mut pa, mut pb) = (0.0, 0.0, 0.0, 0.0);
-                        for l in 0..k {
-                            let cl = c[l * m + j];
-                            a += si[l] * cl;
-                            b += bsi[l] * cl;
-                            if l >= m {
-                                pa += si[l] * cl;
-                                pb += bsi[l] * cl;
-                            }
+                    let si = Self::gather_k::<K>(&self.s, i);
+                    let bsi = Self::gather_k::<K>(&self.bs, i);
+                    let (mut pa, mut pb) = ([0.0; M], [0.0; M]);
+                    for l in M..K {
+                        for j in 0..M {
+                            pa[j] += si[l] * cf[l][j];
+                            pb[j] += bsi[l] * cf[l][j];
                         }
-                        xc[r * m + j] = a;
-                        bxc[r * m + j] = b;
-                        pc[r * m + j] = pa;
-                        bpc[r * m + j] = pb;
                     }
+                    let (mut a, mut b) = (pa, pb);
+                    for l in 0..M {
+                        for j in 0..M {
+                            a[j] += si[l] * cf[l][j];
+                            b[j] += bsi[l] * cf[l][j];
+                        }
+                    }
+                    xc[r * M..(r + 1) * M].copy_from_slice(&a);
+                    bxc[r * M..(r + 1) * M].copy_from_slice(&b);
+                    pc[r * M..(r + 1) * M].copy_from_slice(&pa);
+                    bpc[r * M..(r + 1) * M].copy_from_slice(&pb);
                 }
             });
     }
+}
+
+/// ‖V‖_F over the first `wanted` columns, summed in chunk order (deterministic).
+fn wanted_norm(v: &Block, wanted: usize) -> f64 {
+    let m = v.m;
+    let partial: Vec<Vec<f64>> = v
+        .data
+        .par_chunks(ROW_CHUNK * m)
+        .map(|c| {
+            vec![
+                c.chunks_exact(m)
+                    .map(|row| row[..wanted].iter().map(|x| x * x).sum::<f64>())
+                    .sum::<f64>(),
+            ]
+        })
+        .collect();
+    ordered_sum(&partial, 1)[0].sqrt()
 }
 
 /// V ← V − X (Xᵀ V) (X orthonormal); `bv` = B V follows with B X. The explicit projection
@@ -300,10 +366,11 @@ pub(crate) fn lobpcg(
     let floor = 64.0 * f64::EPSILON * b.max_abs_row_sum() * (wanted as f64).sqrt();
     let mut estimate = f64::INFINITY;
     let mut best: Option<(f64, usize)> = None;
+    let mut stalled_at = max_iterations;
     let (mut step, mut previous_step): (Option<f64>, Option<f64>) = (None, None);
     for it in 0..=max_iterations {
         // R = BX − XΘ, and ‖R‖_F over the wanted columns.
-        let norm2: f64 = r
+        let norm2 = r
             .data
             .par_chunks_mut(ROW_CHUNK * m)
             .zip(bx.data.par_chunks(ROW_CHUNK * m))
@@ -325,31 +392,14 @@ pub(crate) fn lobpcg(
                         }
                     }
                 }
-                s
+                vec![s]
             })
-            .sum();
-        let norm = norm2.sqrt();
-        if norm <= floor {
-            return Ok(Solution {
-                x,
-                theta,
-                iterations: it,
-                relative_residual: estimate,
-            });
-        }
+            .collect::<Vec<_>>();
+        let norm = ordered_sum(&norm2, 1)[0].sqrt();
         precondition(&r, &mut w);
         w.deflate_constant_weighted(mass);
         // ‖T R‖ over the wanted columns estimates their distance to the invariant subspace.
-        estimate = w
-            .data
-            .par_chunks(ROW_CHUNK * m)
-            .map(|wc| {
-                wc.chunks_exact(m)
-                    .map(|row| row[..wanted].iter().map(|v| v * v).sum::<f64>())
-                    .sum::<f64>()
-            })
-            .sum::<f64>()
-            .sqrt();
+        estimate = wanted_norm(&w, wanted);
         // Modes just above the wanted ones are damped by T only by their relative gap
         // (T R ≈ (1 − θ/λ) e for T ≈ B⁻¹), so the estimate is divided by it.
         let relgap = ((theta[wanted] - theta[wanted - 1])
@@ -359,19 +409,36 @@ pub(crate) fn lobpcg(
         // A second estimate that does not trust T: with the subspace moving by s_k in step k
         // and contracting by ρ = s_k / s_(k−1), what is left to move is s_k ρ / (1 − ρ).
         let tail = match (step, previous_step) {
-            (Some(s), Some(p)) if p > 0.0 => {
-                let rho = (s / p).min(0.99);
+            // ρ near 1: too slow to tell what is left.
+            (Some(s), Some(p)) if p > 0.0 && s < 0.99 * p => {
+                let rho = s / p;
                 s * rho / (1.0 - rho)
             }
             _ => f64::INFINITY,
         };
+        // At the rounding floor ‖R‖ cannot shrink further, and T R and the step sizes are
+        // rounding amplified: converged if the Davis–Kahan bound ‖R‖ / gap meets the
+        // tolerance (as on a flat mesh, whose coordinates P reproduces exactly), else stuck.
+        let gap = theta[wanted] - theta[wanted - 1];
+        if norm <= floor {
+            if gap > 0.0 && norm <= tolerance * gap {
+                return Ok(Solution {
+                    x,
+                    theta,
+                    iterations: it,
+                    subspace_estimate: estimate,
+                });
+            }
+            stalled_at = it;
+            break;
+        }
         estimate = estimate.max(tail);
         if estimate <= tolerance {
             return Ok(Solution {
                 x,
                 theta,
                 iterations: it,
-                relative_residual: estimate,
+                subspace_estimate: estimate,
             });
         }
         // Past the point where rounding dominates, LOBPCG's search space degenerates and the
@@ -379,9 +446,11 @@ pub(crate) fn lobpcg(
         if best.is_none_or(|(e, _)| estimate < e) {
             best = Some((estimate, it));
         } else if it - best.expect("set").1 >= STALL {
+            stalled_at = it;
             break;
         }
         if it == max_iterations {
+            stalled_at = it;
             break;
         }
         project_out(&x, &mut w, None, mass);
@@ -402,17 +471,7 @@ pub(crate) fn lobpcg(
         let (t, c) = rayleigh_ritz(&g, &gb, space.k(), m)?;
         space.combine(&c, m, [&mut x2, &mut bx2, &mut p2, &mut bp2]);
         previous_step = step;
-        step = Some(
-            p2.data
-                .par_chunks(ROW_CHUNK * m)
-                .map(|pc| {
-                    pc.chunks_exact(m)
-                        .map(|row| row[..wanted].iter().map(|v| v * v).sum::<f64>())
-                        .sum::<f64>()
-                })
-                .sum::<f64>()
-                .sqrt(),
-        );
+        step = Some(wanted_norm(&p2, wanted));
         theta = t;
         std::mem::swap(&mut x, &mut x2);
         std::mem::swap(&mut bx, &mut bx2);
@@ -420,8 +479,9 @@ pub(crate) fn lobpcg(
         std::mem::swap(&mut bp, &mut bp2);
         have_p = true;
     }
+    // `residuals` holds the subspace estimate here, not ‖Bv − λv‖.
     Err(Error::EigenNotConverged {
-        iterations: max_iterations,
+        iterations: stalled_at,
         residuals: vec![estimate],
         tolerance,
     })

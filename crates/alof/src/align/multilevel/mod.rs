@@ -43,7 +43,7 @@ use std::borrow::Cow;
 use std::time::Instant;
 
 use crate::Error;
-use crate::align::eigen::{EigenMethod, EigenOptions, Spectrum};
+use crate::align::eigen::{EigenMethod, EigenOptions, Spectrum, SplitMix64};
 use crate::mesh::Topology;
 use coarsen::{Graph, coarsen};
 use csr::Block;
@@ -95,15 +95,6 @@ impl Default for MultilevelOptions {
     }
 }
 
-/// Deterministic pseudo-random entries in [−1, 1).
-fn noise(k: usize, seed: u64) -> f64 {
-    let mut z = (k as u64 ^ seed).wrapping_add(0x9e37_79b9_7f4a_7c15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^= z >> 31;
-    (z >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-}
-
 /// The eigenvectors of the 2nd and 3rd smallest eigenvalues of B (both triangles, as
 /// [`crate::align::assemble::assemble_full`] returns it) by the multilevel solve (module docs).
 /// `points` and `topo` are the chart's; `start` optionally gives start vectors on the
@@ -124,10 +115,16 @@ pub fn smallest_nonconstant_multilevel(
             topo.n_vertices()
         )));
     }
-    let mean_diag = b.diagonal().iter().sum::<f64>() / n.max(1) as f64;
+    let mean_diag = b.mean_diagonal();
     if !(mean_diag > 0.0 && mean_diag.is_finite()) {
         return Err(Error::Numerical(format!(
             "the alignment matrix has mean diagonal {mean_diag}: every patch is degenerate"
+        )));
+    }
+    if !(options.alpha > 1.0 && options.degree >= 1) {
+        return Err(Error::Numerical(format!(
+            "multilevel solve: the smoother needs alpha > 1 and degree ≥ 1 (alpha {}, degree {})",
+            options.alpha, options.degree
         )));
     }
     let m = options.block.clamp(3, csr::MAX_BLOCK);
@@ -185,11 +182,12 @@ pub fn smallest_nonconstant_multilevel(
     let top = cycle.levels.len() - 1;
     let nc = cycle.levels[top].b.n();
     let mut x = Block::zeros(nc, m);
+    let mut rng = SplitMix64(eigen.seed);
     for (i, &v) in origin.iter().enumerate() {
         for c in 0..m {
             x.data[i * m + c] = match start.get(c) {
                 Some(s) if s.len() == n => s[v as usize],
-                _ => noise(i * m + c, eigen.seed),
+                _ => rng.next_f64(),
             };
         }
     }
@@ -209,7 +207,8 @@ pub fn smallest_nonconstant_multilevel(
     )?;
     iterations.push(sol.iterations);
     let mut x = sol.x;
-    let mut last = (sol.theta, sol.relative_residual);
+    let mut theta = sol.theta;
+    let mut estimate = sol.subspace_estimate;
     let mut fine_applications = 0;
     for l in (0..top).rev() {
         x = multiply(&cycle.interpolations[l].rows, &x);
@@ -234,7 +233,8 @@ pub fn smallest_nonconstant_multilevel(
         )?;
         iterations.push(sol.iterations);
         x = sol.x;
-        last = (sol.theta, sol.relative_residual);
+        theta = sol.theta;
+        estimate = sol.subspace_estimate;
     }
     let t3 = Instant::now();
     let fine = &cycle.levels[0].b;
@@ -261,16 +261,15 @@ pub fn smallest_nonconstant_multilevel(
             .sum::<f64>()
             .sqrt();
     }
-    let _ = last.1;
     Ok(Spectrum {
         vectors,
         eigenvalues,
-        next_eigenvalue: last.0.get(2).copied(),
+        next_eigenvalue: theta.get(2).copied(),
         residuals,
         steps: iterations.iter().sum(),
         solves: fine_applications,
         method: EigenMethod::Multilevel,
-        shift: eigen.shift * mean_diag,
+        shift: cycle.coarsest_shift,
         factor_nnz: cycle.coarsest_symbolic.factor_nnz(),
         ordering: Some(cycle.coarsest_symbolic.ordering()),
         time_symbolic: t1 - t0,
@@ -279,6 +278,7 @@ pub fn smallest_nonconstant_multilevel(
         levels: sizes,
         level_iterations: iterations.into_iter().rev().collect(),
         multilevel_fell_back: false,
+        subspace_estimate: Some(estimate),
     })
 }
 

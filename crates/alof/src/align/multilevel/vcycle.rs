@@ -90,6 +90,8 @@ pub(crate) struct VCycle<'a> {
     pub(crate) interpolations: Vec<Interpolation>,
     coarsest: Factor,
     pub(crate) coarsest_symbolic: Symbolic,
+    /// The absolute shift δ added to the coarsest level before factoring.
+    pub(crate) coarsest_shift: f64,
     pub(crate) degree: usize,
     pub(crate) alpha: f64,
     work: RefCell<Vec<Option<Work>>>,
@@ -120,6 +122,7 @@ impl<'a> VCycle<'a> {
             interpolations,
             coarsest,
             coarsest_symbolic: symbolic,
+            coarsest_shift: delta,
             degree: degree.max(1),
             alpha,
             work,
