@@ -31,8 +31,9 @@
 //! are rounding amplified): the iteration stops, converged if the Davis–Kahan bound
 //! ‖R‖ / (θ_guard − θ_wanted) meets the tolerance (a flat mesh, whose plane coordinates P
 //! reproduces exactly, ends here). It stops unconverged, with
-//! [`Error::EigenNotConverged`] (whose `residuals` then holds the estimate), at the floor
-//! otherwise, after `STALL` steps without a new best estimate, or after `max_iterations`. Away
+//! [`Error::EigenNotConverged`] (whose `residuals` then holds the two estimates), at the
+//! floor otherwise, after `STALL` steps without a new best T estimate, or after
+//! `max_iterations`. Away
 //! from the floor the Davis–Kahan bound is not used: the error we measured against the
 //! direct solve was 2.3e-6 at 1M vertices where that bound said 20.
 
@@ -366,6 +367,7 @@ pub(crate) fn lobpcg(
     let floor = 64.0 * f64::EPSILON * b.max_abs_row_sum() * (wanted as f64).sqrt();
     let mut estimate = f64::INFINITY;
     let mut best: Option<(f64, usize)> = None;
+    let mut t_estimate = f64::INFINITY;
     let mut stalled_at = max_iterations;
     let (mut step, mut previous_step): (Option<f64>, Option<f64>) = (None, None);
     for it in 0..=max_iterations {
@@ -432,6 +434,7 @@ pub(crate) fn lobpcg(
             stalled_at = it;
             break;
         }
+        t_estimate = estimate;
         estimate = estimate.max(tail);
         if estimate <= tolerance {
             return Ok(Solution {
@@ -443,8 +446,10 @@ pub(crate) fn lobpcg(
         }
         // Past the point where rounding dominates, LOBPCG's search space degenerates and the
         // estimate grows again: stop (unconverged) when it has not improved for `STALL` steps.
-        if best.is_none_or(|(e, _)| estimate < e) {
-            best = Some((estimate, it));
+        // (On the T estimate: the tail is infinite while ρ ≥ 0.99, which step sizes that
+        // fluctuate reach now and then.)
+        if best.is_none_or(|(e, _)| t_estimate < e) {
+            best = Some((t_estimate, it));
         } else if it - best.expect("set").1 >= STALL {
             stalled_at = it;
             break;
@@ -479,10 +484,11 @@ pub(crate) fn lobpcg(
         std::mem::swap(&mut bp, &mut bp2);
         have_p = true;
     }
-    // `residuals` holds the subspace estimate here, not ‖Bv − λv‖.
+    // `residuals` holds the subspace estimates (T-based, and the larger one with the tail)
+    // here, not ‖Bv − λv‖.
     Err(Error::EigenNotConverged {
         iterations: stalled_at,
-        residuals: vec![estimate],
+        residuals: vec![t_estimate, estimate],
         tolerance,
     })
 }
