@@ -8,7 +8,7 @@
 //! 1. **A hierarchy** ([`coarsen`]). Each level keeps coarse vertices more than `radius`
 //!    edges apart and an interpolation P that reproduces affine functions in the local tangent
 //!    plane. Its operator is the Galerkin B_c = Pᵀ B P. Levels are added until one has at most
-//!    `coarsest` vertices: 1M → 120k → 15k with the defaults.
+//!    `coarsest` vertices: 1M → 112k → 13k with the defaults.
 //! 2. **The coarsest level** is factored (sparse Cholesky of B_L + δI). LOBPCG, with that
 //!    exact inverse as its preconditioner (shift-invert in effect), finds its `block`
 //!    smallest eigenpairs on 𝟏⊥.
