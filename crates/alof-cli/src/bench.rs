@@ -314,7 +314,11 @@ fn markdown(results: &[CaseResult]) -> String {
          (VmHWM), mesh included. L² / L∞ are Sander's stretch of the output (area-normalised, \
          ideal 1); `flipped` counts the output's triangles with negative UV area, `flipped by \
          §3` those of the paper's map before refinement: the paper's method folds on strongly \
-         curved meshes, and that is reported here, not hidden.\n",
+         curved meshes, and that is reported here, not hidden. Where `ordering` is \
+         `multilevel` (the multilevel eigen solver, the default from 150k vertices), `symbolic` \
+         is the hierarchy's setup, `numeric` the coarsest level's factorization, `eigen` the \
+         LOBPCG iterations of all levels, `solves` the V-cycle applications (one per vector) \
+         and `nnz(L)` the coarsest factor's values.\n",
         machine()
     );
     let stage_names: Vec<String> = results
