@@ -256,49 +256,24 @@ fn chebyshev_step(
                 }
             });
     }
-    match d.m {
-        1 => go::<1>(
-            a,
-            inv,
-            &d.data,
-            &mut x.data,
-            &mut r.data,
-            &mut dn.data,
-            c1,
-            c2,
-        ),
-        2 => go::<2>(
-            a,
-            inv,
-            &d.data,
-            &mut x.data,
-            &mut r.data,
-            &mut dn.data,
-            c1,
-            c2,
-        ),
-        3 => go::<3>(
-            a,
-            inv,
-            &d.data,
-            &mut x.data,
-            &mut r.data,
-            &mut dn.data,
-            c1,
-            c2,
-        ),
-        4 => go::<4>(
-            a,
-            inv,
-            &d.data,
-            &mut x.data,
-            &mut r.data,
-            &mut dn.data,
-            c1,
-            c2,
-        ),
+    type Step = fn(&Csr, &[f64], &[f64], &mut [f64], &mut [f64], &mut [f64], f64, f64);
+    let step: Step = match d.m {
+        1 => go::<1>,
+        2 => go::<2>,
+        3 => go::<3>,
+        4 => go::<4>,
         m => panic!("block of {m} columns: at most {MAX_BLOCK}"),
-    }
+    };
+    step(
+        a,
+        inv,
+        &d.data,
+        &mut x.data,
+        &mut r.data,
+        &mut dn.data,
+        c1,
+        c2,
+    );
 }
 
 /// Y = A X for a rectangular sparse A in compressed rows.
