@@ -27,10 +27,10 @@
 //! On the coarse levels (a mass M ≠ I) both are Euclidean norms of M-normalised vectors,
 //! smaller than an angle by about √M; `coarse_tolerance` is therefore only nominal there.
 //!
-//! When ‖R‖ reaches its rounding floor it cannot shrink further (and T R and the step sizes
-//! are rounding amplified): the iteration stops, converged if the Davis–Kahan bound
-//! ‖R‖ / (θ_guard − θ_wanted) meets the tolerance (a flat mesh, whose plane coordinates P
-//! reproduces exactly, ends here). It stops unconverged, with
+//! When ‖R‖ reaches its rounding floor it cannot shrink further (and the step sizes are
+//! rounding): the iteration stops, converged if the Davis–Kahan bound
+//! ‖R‖ / (θ_guard − θ_wanted) or the T estimate meets the tolerance (a flat mesh, whose plane
+//! coordinates P reproduces exactly, ends here by the first: its T R is rounding amplified). It stops unconverged, with
 //! [`Error::EigenNotConverged`] (whose `residuals` then holds the two estimates), at the
 //! floor otherwise, after `STALL` steps without a new best T estimate, or after
 //! `max_iterations`. Away
@@ -418,12 +418,13 @@ pub(crate) fn lobpcg(
             }
             _ => f64::INFINITY,
         };
-        // At the rounding floor ‖R‖ cannot shrink further, and T R and the step sizes are
-        // rounding amplified: converged if the Davis–Kahan bound ‖R‖ / gap meets the
-        // tolerance (as on a flat mesh, whose coordinates P reproduces exactly), else stuck.
+        // At the rounding floor ‖R‖ cannot shrink further, and the step sizes are rounding:
+        // converged if the Davis–Kahan bound ‖R‖ / gap meets the tolerance (a flat mesh,
+        // whose coordinates P reproduces exactly, where T R is rounding amplified) or the T
+        // estimate does, else stuck.
         let gap = theta[wanted] - theta[wanted - 1];
         if norm <= floor {
-            if gap > 0.0 && norm <= tolerance * gap {
+            if (gap > 0.0 && norm <= tolerance * gap) || estimate <= tolerance {
                 return Ok(Solution {
                     x,
                     theta,
@@ -484,8 +485,8 @@ pub(crate) fn lobpcg(
         std::mem::swap(&mut bp, &mut bp2);
         have_p = true;
     }
-    // `residuals` holds the subspace estimates (T-based, and the larger one with the tail)
-    // here, not ‖Bv − λv‖.
+    // `residuals` holds the subspace estimates (the last T-based one, and the last one
+    // checked) here, not ‖Bv − λv‖.
     Err(Error::EigenNotConverged {
         iterations: stalled_at,
         residuals: vec![t_estimate, estimate],

@@ -21,9 +21,13 @@
 //! **Accuracy.** The wanted 2D invariant subspace is found to within an estimated angle of
 //! `tolerance`; [`lobpcg`] states the two estimates it needs to be below. The true residuals
 //! ‖B y − λ y‖ are reported as on the direct path. With the aspect correction (`normalize`),
-//! the layout depends only on that subspace. Against the direct solve we measured:
-//! - a subspace distance of 2.3e-6 on the 1M-vertex procedural disk, and 3e-7 at 100k;
-//! - the same L² to 6 digits.
+//! the layout depends only on that subspace. Against the direct solve we measured, on the
+//! benchmark's procedural disks:
+//! - a subspace distance of 3.5e-6 at 1M vertices (estimate 4.8e-6) and 2.1e-6 at 100k
+//!   (estimate 7.4e-6);
+//! - L² equal to 8 digits and L∞ to 6 at 1M;
+//! - λ₂ 0.4% above the direct one at 1M. A Rayleigh quotient weighs the remaining error by
+//!   the energy of the modes it lies in, and those are far stiffer than λ₂.
 //!
 //! **Where it is not used.** On strongly curved charts it converges slowly or not at all. On
 //! turbineblade.ply (100k vertices) it stalled; on bun_zipper.ply it missed the tolerance
