@@ -35,7 +35,8 @@
 //! floor otherwise, after `STALL` steps without a new best T estimate, or after
 //! `max_iterations`. Away
 //! from the floor the Davis–Kahan bound is not used: the error we measured against the
-//! direct solve was 2.3e-6 at 1M vertices where that bound said 20.
+//! direct solve at 1M vertices was 2–4e-6 (two versions of the hierarchy), where that bound
+//! said 20 (measured with the first).
 
 use faer::{Mat, Side};
 use rayon::prelude::*;
