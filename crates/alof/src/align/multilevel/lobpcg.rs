@@ -33,10 +33,9 @@
 //! coordinates P reproduces exactly, ends here by the first: its T R is rounding amplified). It stops unconverged, with
 //! [`Error::EigenNotConverged`] (whose `residuals` then holds the two estimates), at the
 //! floor otherwise, after `STALL` steps without a new best T estimate, or after
-//! `max_iterations`. Away
-//! from the floor the Davis–Kahan bound is not used: the error we measured against the
-//! direct solve at 1M vertices was 2–4e-6 (two versions of the hierarchy), where that bound
-//! said 20 (measured with the first).
+//! `max_iterations`. Away from the floor the Davis–Kahan bound is not used: the error we
+//! measured against the direct solve at 1M vertices was 2–4e-6 (two versions of the
+//! hierarchy), where that bound said 20 (measured with the first).
 
 use faer::{Mat, Side};
 use rayon::prelude::*;
