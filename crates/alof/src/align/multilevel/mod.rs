@@ -5,7 +5,7 @@
 //! factorization takes 7–12 s on two cores, while everything else in the pipeline takes 2 s.
 //! The multilevel solve replaces the factorization with three steps:
 //!
-//! 1. **A hierarchy** ([`coarsen`]). Each level keeps coarse vertices more than `radius`
+//! 1. **A hierarchy** (`coarsen.rs`). Each level keeps coarse vertices more than `radius`
 //!    edges apart and an interpolation P that reproduces affine functions in the local tangent
 //!    plane. Its operator is the Galerkin B_c = Pᵀ B P. Levels are added until one has at most
 //!    `coarsest` vertices: 1M → 112k → 13k with the defaults.
@@ -13,13 +13,13 @@
 //!    exact inverse as its preconditioner (shift-invert in effect), finds its `block`
 //!    smallest eigenpairs on 𝟏⊥.
 //! 3. **Nested iteration** goes up the hierarchy. P prolongs the Ritz vectors to the next
-//!    finer level, where LOBPCG ([`lobpcg`]) improves them, preconditioned by a V-cycle
-//!    ([`vcycle`]) over the levels below. The coarse problems are generalised ones,
+//!    finer level, where LOBPCG (`lobpcg.rs`) improves them, preconditioned by a V-cycle
+//!    (`vcycle.rs`) over the levels below. The coarse problems are generalised ones,
 //!    B_c x = λ M x, with the lumped mass M = Pᵀ M_fine 𝟏. Intermediate levels stop at
 //!    `coarse_tolerance`, the finest at `tolerance`.
 //!
 //! **Accuracy.** The wanted 2D invariant subspace is found to within an estimated angle of
-//! `tolerance`; [`lobpcg`] states the two estimates it needs to be below. The true residuals
+//! `tolerance`; `lobpcg.rs` states the two estimates it needs to be below. The true residuals
 //! ‖B y − λ y‖ are reported as on the direct path. With the aspect correction (`normalize`),
 //! the layout depends only on that subspace. Against the direct solve we measured, on the
 //! benchmark's procedural disks:
