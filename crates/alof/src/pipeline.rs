@@ -505,7 +505,7 @@ fn flatten_chart_core(
         drop(patches);
         let n = full.n();
         let nnz_b = (full.nnz() + n) / 2;
-        let mean_diag_b = full.diagonal().iter().sum::<f64>() / n as f64;
+        let mean_diag_b = full.mean_diagonal();
         let attempt = Instant::now();
         let solved = smallest_nonconstant_multilevel(
             &full,

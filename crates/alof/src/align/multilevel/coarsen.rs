@@ -70,22 +70,6 @@ impl Graph {
         Graph { ptr, idx }
     }
 
-    /// The edge graph of a triangle mesh with `n` vertices.
-    #[cfg(test)]
-    pub(crate) fn from_triangles(n: usize, triangles: &[[u32; 3]]) -> Graph {
-        let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(triangles.len() * 6);
-        for t in triangles {
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                if a != b {
-                    pairs.push((a, b));
-                    pairs.push((b, a));
-                }
-            }
-        }
-        Graph::from_pairs(n, pairs)
-    }
-
     /// The graph of directed pairs (both directions must be present), duplicates merged.
     fn from_pairs(n: usize, mut pairs: Vec<(u32, u32)>) -> Graph {
         pairs.par_sort_unstable();
@@ -572,10 +556,7 @@ mod tests {
     fn level(mesh: &crate::mesh::TriMesh) -> (Csr, Graph) {
         let topo = Topology::build(mesh).unwrap();
         let b = assemble(&Patches::build(mesh, &topo), &topo);
-        (
-            Csr::from_lower(&b),
-            Graph::from_triangles(mesh.n_vertices(), &mesh.triangles),
-        )
+        (Csr::from_lower(&b), Graph::from_topology(&topo))
     }
 
     #[test]

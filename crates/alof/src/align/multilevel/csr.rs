@@ -62,43 +62,22 @@ impl Block {
 
     /// Removes every column's mean (projection onto 𝟏⊥).
     pub(crate) fn deflate_constant(&mut self) {
-        let m = self.m;
-        let sums = self
-            .data
-            .par_chunks(ROW_CHUNK * m)
-            .map(|chunk| {
-                let mut s = vec![0.0; m];
-                for row in chunk.chunks_exact(m) {
-                    s.iter_mut().zip(row).for_each(|(a, b)| *a += b);
-                }
-                s
-            })
-            .collect::<Vec<_>>();
-        let sums = ordered_sum(&sums, m);
-        let means: Vec<f64> = sums.iter().map(|s| s / self.n as f64).collect();
-        self.data.par_chunks_mut(ROW_CHUNK * m).for_each(|chunk| {
-            for row in chunk.chunks_exact_mut(m) {
-                row.iter_mut().zip(&means).for_each(|(a, b)| *a -= b);
-            }
-        });
+        self.deflate_constant_weighted(None);
     }
 
     /// Removes every column's component along 𝟏 in the inner product weighted by `mass`
-    /// (x ← x − 𝟏 (mᵀx)/(mᵀ𝟏)); Euclidean without weights.
+    /// (x ← x − 𝟏 (mᵀx)/(mᵀ𝟏)); Euclidean (the mean) without weights.
     pub(crate) fn deflate_constant_weighted(&mut self, mass: Option<&[f64]>) {
-        let Some(w) = mass else {
-            self.deflate_constant();
-            return;
-        };
         let m = self.m;
-        let total: f64 = w.iter().sum();
+        let total: f64 = mass.map_or(self.n as f64, |w| w.iter().sum());
         let sums = self
             .data
             .par_chunks(ROW_CHUNK * m)
-            .zip(w.par_chunks(ROW_CHUNK))
-            .map(|(chunk, wc)| {
+            .enumerate()
+            .map(|(chunk, rows)| {
                 let mut s = vec![0.0; m];
-                for (row, &wi) in chunk.chunks_exact(m).zip(wc) {
+                for (r, row) in rows.chunks_exact(m).enumerate() {
+                    let wi = mass.map_or(1.0, |w| w[chunk * ROW_CHUNK + r]);
                     s.iter_mut().zip(row).for_each(|(a, b)| *a += wi * b);
                 }
                 s

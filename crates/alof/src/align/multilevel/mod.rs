@@ -182,10 +182,10 @@ pub fn smallest_nonconstant_multilevel(
     )?;
     let t2 = Instant::now();
 
-    // The coarsest level: LOBPCG with the exact inverse.
+    // From the coarsest level (where the "V-cycle" is the exact inverse) up: the start block
+    // there, the prolonged Ritz vectors of the level below everywhere else.
     let top = cycle.levels.len() - 1;
-    let nc = cycle.levels[top].b.n();
-    let mut x = Block::zeros(nc, m);
+    let mut x = Block::zeros(cycle.levels[top].b.n(), m);
     let mut rng = SplitMix64(eigen.seed);
     for (i, &v) in origin.iter().enumerate() {
         for c in 0..m {
@@ -196,26 +196,13 @@ pub fn smallest_nonconstant_multilevel(
         }
     }
     let mut iterations = Vec::with_capacity(top + 1);
-    let sol = lobpcg::lobpcg(
-        &cycle.levels[top].b,
-        (top > 0).then(|| masses[top].as_slice()),
-        x,
-        2,
-        if top == 0 {
-            options.tolerance
-        } else {
-            options.coarse_tolerance
-        },
-        options.max_iterations,
-        |r, w| *w = cycle.coarsest_solve(r),
-    )?;
-    iterations.push(sol.iterations);
-    let mut x = sol.x;
-    let mut theta = sol.theta;
-    let mut estimate = sol.subspace_estimate;
+    let mut theta = Vec::new();
+    let mut estimate = f64::INFINITY;
     let mut fine_applications = 0;
-    for l in (0..top).rev() {
-        x = multiply(&cycle.interpolations[l].rows, &x);
+    for l in (0..=top).rev() {
+        if l < top {
+            x = multiply(&cycle.interpolations[l].rows, &x);
+        }
         let tol = if l == 0 {
             options.tolerance
         } else {
@@ -229,7 +216,8 @@ pub fn smallest_nonconstant_multilevel(
             tol,
             options.max_iterations,
             |r, w| {
-                if l == 0 {
+                // V-cycles on the fine level (a direct solve there is not counted).
+                if l == 0 && top > 0 {
                     fine_applications += r.m;
                 }
                 cycle.apply_into(l, r, w)

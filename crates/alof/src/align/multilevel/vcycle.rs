@@ -130,12 +130,6 @@ impl<'a> VCycle<'a> {
     }
 
     /// The exact solve with the coarsest factor (constants projected out before and after).
-    pub(crate) fn coarsest_solve(&self, r: &Block) -> Block {
-        let mut x = Block::zeros(r.n, r.m);
-        self.coarsest_into(r, &mut x);
-        x
-    }
-
     fn coarsest_into(&self, r: &Block, out: &mut Block) {
         let (n, m) = (r.n, r.m);
         let mut rhs = r.clone();
@@ -148,7 +142,8 @@ impl<'a> VCycle<'a> {
         out.deflate_constant();
     }
 
-    /// One V-cycle from level `l` applied to `r`, written to `out`.
+    /// One V-cycle from level `l` applied to `r`, written to `out` (from the coarsest level,
+    /// the exact solve).
     pub(crate) fn apply_into(&self, l: usize, r: &Block, out: &mut Block) {
         if l + 1 == self.levels.len() {
             self.coarsest_into(r, out);
