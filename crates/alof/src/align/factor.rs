@@ -171,37 +171,70 @@ impl Symbolic {
 ///
 /// Solves run sequentially: on this 2-core machine faer's parallel supernodal solve with two
 /// right-hand sides took 1.88 s against 0.63 s sequential at 1M vertices.
-#[derive(Debug)]
 pub struct Factor {
     symbolic: Symbolic,
     values: Vec<f64>,
+    /// The factorization's workspace, kept for [`Factor::refactor`] with the same parallelism.
+    workspace: Option<(Par, MemBuffer)>,
+}
+
+impl std::fmt::Debug for Factor {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Factor")
+            .field("symbolic", &self.symbolic)
+            .field("values", &self.values.len())
+            .finish_non_exhaustive()
+    }
 }
 
 impl Factor {
     /// Factors `a` (lower triangle used; its pattern must be the one `symbolic` analysed).
     /// Fails with [`Error::Numerical`] when `a` is not numerically positive definite.
     pub fn new(symbolic: &Symbolic, a: &SparseColMat<u32, f64>, par: Par) -> Result<Factor, Error> {
-        let s = &symbolic.inner;
-        let mut values = Vec::new();
-        values.try_reserve_exact(s.len_val()).map_err(|_| {
-            Error::Numerical(format!(
-                "out of memory for a factor of {} values",
-                s.len_val()
-            ))
-        })?;
-        values.resize(s.len_val(), 0.0);
-        let mut mem =
-            MemBuffer::try_new(s.factorize_numeric_llt_scratch::<f64>(par, Default::default()))
-                .map_err(|_| {
-                    Error::Numerical("out of memory for the factorization workspace".into())
-                })?;
+        let mut factor = Factor {
+            symbolic: symbolic.clone(),
+            values: Vec::new(),
+            workspace: None,
+        };
+        factor.refactor(a, par)?;
+        Ok(factor)
+    }
+
+    /// Factors `a`, a matrix of the pattern this factor's analysis was made for, in place of
+    /// the current factor, reusing its storage: an iteration that refactors a changed matrix
+    /// (the refinement's global step) then pays neither the allocation nor the first touch of
+    /// the factor's pages (13% of the refinement's time on turbineblade.ply, 13.6M values).
+    /// On failure the factor holds no valid values until the next successful call.
+    pub fn refactor(&mut self, a: &SparseColMat<u32, f64>, par: Par) -> Result<(), Error> {
+        let s = &self.symbolic.inner;
+        if self.values.len() != s.len_val() {
+            self.values = Vec::new();
+            self.values.try_reserve_exact(s.len_val()).map_err(|_| {
+                Error::Numerical(format!(
+                    "out of memory for a factor of {} values",
+                    s.len_val()
+                ))
+            })?;
+            // faer's supernodal factorization zeroes the values itself; this fill only sets
+            // the length (and the simplicial one expects zeros too).
+            self.values.resize(s.len_val(), 0.0);
+        }
+        if !matches!(self.workspace, Some((p, _)) if p == par) {
+            let buffer =
+                MemBuffer::try_new(s.factorize_numeric_llt_scratch::<f64>(par, Default::default()))
+                    .map_err(|_| {
+                        Error::Numerical("out of memory for the factorization workspace".into())
+                    })?;
+            self.workspace = Some((par, buffer));
+        }
+        let (_, buffer) = self.workspace.as_mut().expect("set above");
         s.factorize_numeric_llt(
-            &mut values,
+            &mut self.values,
             a.as_ref(),
             Side::Lower,
             LltRegularization::default(),
             par,
-            MemStack::new(&mut mem),
+            MemStack::new(buffer),
             Default::default(),
         )
         .map_err(|e| {
@@ -209,10 +242,7 @@ impl Factor {
                 "Cholesky factorization failed (matrix not positive definite): {e:?}"
             ))
         })?;
-        Ok(Factor {
-            symbolic: symbolic.clone(),
-            values,
-        })
+        Ok(())
     }
 
     /// Solves (LLᵀ) X = RHS in place, all columns of `rhs` at once.
@@ -278,5 +308,51 @@ mod tests {
             .map(|i| (rhs[(i, 0)] - x[i]).abs())
             .fold(0.0, f64::max);
         assert!(err < 1e-12, "{err:e}");
+    }
+
+    /// The lower triangle of the 5-point Laplacian of a k×k grid plus `shift`·I (dense enough
+    /// at k = 40 for faer's supernodal factorization; the tridiagonal one is simplicial).
+    fn grid(k: usize, shift: f64) -> SparseColMat<u32, f64> {
+        let id = |i: usize, j: usize| (i * k + j) as u32;
+        let mut t = Vec::new();
+        for i in 0..k {
+            for j in 0..k {
+                t.push(Triplet::new(id(i, j), id(i, j), 4.0 + shift));
+                if i + 1 < k {
+                    t.push(Triplet::new(id(i + 1, j), id(i, j), -1.0));
+                }
+                if j + 1 < k {
+                    t.push(Triplet::new(id(i, j + 1), id(i, j), -1.0));
+                }
+            }
+        }
+        SparseColMat::try_new_from_triplets(k * k, k * k, &t).unwrap()
+    }
+
+    #[test]
+    fn a_refactored_matrix_solves_like_a_fresh_factor_of_it() {
+        for (first, second) in [
+            (tridiagonal(300, 2.5), tridiagonal(300, 3.7)),
+            (grid(40, 0.1), grid(40, 2.0)),
+        ] {
+            let s = Symbolic::analyze(&first).unwrap();
+            let mut reused = Factor::new(&s, &first, Par::Seq).unwrap();
+            // A failed refactor in between must not leave anything behind either.
+            let mut bad = second.clone();
+            bad.val_mut().iter_mut().for_each(|v| *v = -v.abs());
+            assert!(reused.refactor(&bad, Par::Seq).is_err());
+            reused.refactor(&second, Par::Seq).unwrap();
+            let fresh = Factor::new(&s, &second, Par::Seq).unwrap();
+            let n = second.ncols();
+            let rhs = faer::Mat::<f64>::from_fn(n, 2, |i, c| ((i + 7 * c) as f64 * 0.61).cos());
+            let (mut a, mut b) = (rhs.clone(), rhs);
+            reused.solve_in_place(a.as_mut());
+            fresh.solve_in_place(b.as_mut());
+            let diff = (0..n)
+                .flat_map(|i| [(i, 0), (i, 1)])
+                .map(|ij| (a[ij] - b[ij]).abs())
+                .fold(0.0, f64::max);
+            assert!(diff < 1e-13, "{diff:e}");
+        }
     }
 }

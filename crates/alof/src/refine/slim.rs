@@ -419,6 +419,8 @@ struct Global {
     refresh_every: usize,
     /// Projected Newton steps instead of SLIM's (always refreshed).
     newton: bool,
+    /// The factor is kept for its storage only: the next step must refresh.
+    stale: bool,
 }
 
 impl Global {
@@ -445,16 +447,28 @@ impl Global {
         self.system
             .add_soft(soft, uv, &mut rhs, refresh, self.newton);
         if refresh {
-            self.factor = Some(Factor::new(
-                &self.symbolic,
-                &self.system.matrix,
-                faer::Par::Seq,
-            )?);
+            // The factor's storage is reused from the previous refresh (same pattern).
+            match self.factor.as_mut() {
+                Some(factor) => {
+                    if let Err(e) = factor.refactor(&self.system.matrix, faer::Par::Seq) {
+                        self.factor = None;
+                        return Err(e);
+                    }
+                }
+                None => {
+                    self.factor = Some(Factor::new(
+                        &self.symbolic,
+                        &self.system.matrix,
+                        faer::Par::Seq,
+                    )?)
+                }
+            }
+            self.stale = false;
             self.age = 0;
         } else {
             self.age += 1;
         }
-        let factor = self.factor.as_ref().expect("factored above");
+        let factor = self.factor.as_ref().filter(|_| !self.stale).expect("factored above");
         let mut x = Mat::<f64>::from_fn(2 * n, 1, |i, _| rhs[i]);
         factor.solve_in_place(x.as_mut());
         // SLIM solves for the new map x*, Newton for the step itself.
@@ -467,12 +481,12 @@ impl Global {
 
     /// The next step refreshes W_f and the factor.
     fn refresh_due(&self) -> bool {
-        self.newton || self.factor.is_none() || self.age + 1 >= self.refresh_every
+        self.newton || self.stale || self.factor.is_none() || self.age + 1 >= self.refresh_every
     }
 
-    /// Makes the next step refresh W_f and the factor.
+    /// Makes the next step refresh W_f and the factor (whose storage is kept).
     fn expire(&mut self) {
-        self.factor = None;
+        self.stale = true;
     }
 }
 
@@ -601,6 +615,7 @@ pub fn minimize_with_targets(
                 age: 0,
                 refresh_every,
                 newton,
+                stale: false,
             });
         }
         let g = global.as_mut().expect("built above");

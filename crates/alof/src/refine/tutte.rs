@@ -5,21 +5,35 @@
 //! a boundary edge is shorter than 1% of the mean) (counter-clockwise, since loops run with the
 //! surface on their left). Every other loop (a hole) is filled with a virtual fan: one virtual
 //! vertex joined to each of the hole's vertices, which makes the chart a topological disk. Every
-//! vertex not on the outer loop — virtual ones included — is then the average of its
-//! neighbours (uniform weights): by Tutte's theorem this embedding of a 3-connected planar
-//! triangulation with a convex outer face has no flipped or degenerate triangle. The virtual
+//! vertex not on the outer loop — virtual ones included — is then the weighted average of its
+//! neighbours, Σ_j w_ij (x_j − x_i) = 0, with symmetric positive weights: by Floater's
+//! generalisation of Tutte's theorem (Floater 2003, "One-to-one piecewise linear mappings over
+//! triangulations") this embedding of a 3-connected planar triangulation with a convex outer
+//! face has no flipped or degenerate triangle, whatever the positive weights. The virtual
 //! vertices and faces are dropped afterwards, leaving the holes open, and the boundary is freed
 //! by the refinement that follows.
 //!
-//! The linear system (the uniform graph Laplacian restricted to the free vertices) is symmetric
-//! positive definite and solved by one sparse Cholesky factorization with two right-hand sides.
+//! The weights (dimensionless) are those of the harmonic map where they are positive, the
+//! cotangent weights w_ij = ½ (cot α_ij + cot β_ij) (α, β the 3D angles opposite edge ij),
+//! clamped from below to 1% of their mean |w| so that every weight is positive; the virtual
+//! fans' edges get 1% of that mean, so that a hole keeps close to the natural (free) boundary of
+//! the harmonic map instead of being pulled shut. Against uniform weights (w = 1, hub edges 1)
+//! the refinement that follows needed fewer iterations on the shared meshes (camelhead.off 24 →
+//! 14, face.obj 27 → 11, bifurcation.off 94 → 57, human_neutral.obj's largest chart 31 → 26, to
+//! the same L² within 0.01% or lower: human_neutral.obj 1.0690 → 1.0594) but more on
+//! bun_zipper.ply (28 → 34, L² 1.1387 → 1.1377); 10% for the hubs gave bifurcation.off 73, 0.1%
+//! gave 66.
+//!
+//! The linear system (the weighted graph Laplacian restricted to the free vertices) is
+//! symmetric positive definite and solved by one sparse Cholesky factorization with two
+//! right-hand sides.
 
 use faer::Mat;
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 
 use crate::Error;
 use crate::align::factor::{Factor, Symbolic};
-use crate::geom::{norm3, sub3};
+use crate::geom::{cross3, dot3, norm3, sub3};
 
 fn length(positions: &[[f64; 3]], a: u32, b: u32) -> f64 {
     norm3(sub3(positions[a as usize], positions[b as usize]))
@@ -39,6 +53,53 @@ pub fn outer_loop(positions: &[[f64; 3]], loops: &[Vec<u32>]) -> Option<usize> {
             .then(b.cmp(&a))
     })
 }
+
+/// Weight of each directed edge of `edges` (sorted, deduplicated, both directions present):
+/// the clamped cotangent weight for a mesh edge, the hub weight for an edge to a virtual vertex
+/// (index ≥ `n`); see the module docs.
+fn edge_weights(
+    positions: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    edges: &[(u32, u32)],
+    n: usize,
+) -> Vec<f64> {
+    let mut weight = vec![0.0; edges.len()];
+    let slot = |a: u32, b: u32| edges.binary_search(&(a, b)).expect("every mesh edge is listed");
+    for t in triangles {
+        for k in 0..3 {
+            // The corner c opposite edge ab.
+            let (a, b, c) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+            let pc = positions[c as usize];
+            let (u, v) = (sub3(positions[a as usize], pc), sub3(positions[b as usize], pc));
+            let sine = norm3(cross3(u, v));
+            let cot = if sine > 0.0 { dot3(u, v) / sine } else { 0.0 };
+            if cot.is_finite() {
+                weight[slot(a, b)] += 0.5 * cot;
+                weight[slot(b, a)] += 0.5 * cot;
+            }
+        }
+    }
+    let mesh = |e: &(u32, u32)| (e.0 as usize) < n && (e.1 as usize) < n;
+    let (sum, count) = edges
+        .iter()
+        .zip(&weight)
+        .filter(|(e, _)| mesh(e))
+        .fold((0.0, 0usize), |(s, c), (_, w)| (s + w.abs(), c + 1));
+    let mean = if count > 0 && sum > 0.0 { sum / count as f64 } else { 1.0 };
+    for (e, w) in edges.iter().zip(weight.iter_mut()) {
+        *w = if mesh(e) {
+            w.max(CLAMP * mean)
+        } else {
+            HUB * mean
+        };
+    }
+    weight
+}
+
+/// Floor of a cotangent weight, relative to the mean |w| (see the module docs).
+const CLAMP: f64 = 0.01;
+/// Weight of a virtual fan's edges, relative to the mean |w| (see the module docs).
+const HUB: f64 = 0.01;
 
 /// Tutte embedding of a chart with at least one boundary loop. Returns one UV per vertex.
 pub fn tutte_embedding(
@@ -77,6 +138,7 @@ pub fn tutte_embedding(
     }
     edges.sort_unstable();
     edges.dedup();
+    let weight = edge_weights(positions, triangles, &edges, n);
     let mut adj_ptr = vec![0usize; n_total + 1];
     for &(a, _) in &edges {
         adj_ptr[a as usize + 1] += 1;
@@ -128,14 +190,15 @@ pub fn tutte_embedding(
     let mut rhs = Mat::<f64>::zeros(m, 2);
     for (k, &v) in free.iter().enumerate() {
         let nbrs = &edges[adj_ptr[v]..adj_ptr[v + 1]];
-        let mut col: Vec<(u32, f64)> = vec![(k as u32, nbrs.len() as f64)];
-        for &(_, w) in nbrs {
+        let ws = &weight[adj_ptr[v]..adj_ptr[v + 1]];
+        let mut col: Vec<(u32, f64)> = vec![(k as u32, ws.iter().sum())];
+        for (&(_, w), &wt) in nbrs.iter().zip(ws) {
             match fixed[w as usize] {
                 Some(p) => {
-                    rhs[(k, 0)] += p[0];
-                    rhs[(k, 1)] += p[1];
+                    rhs[(k, 0)] += wt * p[0];
+                    rhs[(k, 1)] += wt * p[1];
                 }
-                None if index[w as usize] as usize > k => col.push((index[w as usize], -1.0)),
+                None if index[w as usize] as usize > k => col.push((index[w as usize], -wt)),
                 None => {}
             }
         }
@@ -155,4 +218,127 @@ pub fn tutte_embedding(
         }
     }
     Ok(uv)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An equilateral lattice of `k`×`k` vertices (unit edges, rows offset by half an edge):
+    /// every angle 60°, so every cotangent weight is positive.
+    fn lattice(k: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+        let h = 3f64.sqrt() / 2.0;
+        let positions: Vec<[f64; 3]> = (0..k * k)
+            .map(|i| {
+                let (r, c) = (i / k, i % k);
+                [c as f64 + 0.5 * (r % 2) as f64, r as f64 * h, 0.0]
+            })
+            .collect();
+        let id = |r: usize, c: usize| (r * k + c) as u32;
+        let mut triangles = Vec::new();
+        for r in 0..k - 1 {
+            for c in 0..k - 1 {
+                if r % 2 == 0 {
+                    triangles.push([id(r, c), id(r, c + 1), id(r + 1, c)]);
+                    triangles.push([id(r, c + 1), id(r + 1, c + 1), id(r + 1, c)]);
+                } else {
+                    triangles.push([id(r, c), id(r + 1, c + 1), id(r + 1, c)]);
+                    triangles.push([id(r, c), id(r, c + 1), id(r + 1, c + 1)]);
+                }
+            }
+        }
+        (positions, triangles)
+    }
+
+    fn directed_edges(triangles: &[[u32; 3]], hubs: &[(u32, u32)]) -> Vec<(u32, u32)> {
+        let mut edges: Vec<(u32, u32)> = triangles
+            .iter()
+            .flat_map(|t| (0..3).flat_map(move |k| [(t[k], t[(k + 1) % 3]), (t[(k + 1) % 3], t[k])]))
+            .chain(hubs.iter().flat_map(|&(a, b)| [(a, b), (b, a)]))
+            .collect();
+        edges.sort_unstable();
+        edges.dedup();
+        edges
+    }
+
+    fn signed_area(uv: &[[f64; 2]], t: &[u32; 3]) -> f64 {
+        let [a, b, c] = t.map(|v| uv[v as usize]);
+        0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
+    }
+
+    #[test]
+    fn cotangent_weights_have_linear_precision_on_a_flat_delaunay_mesh() {
+        let (positions, triangles) = lattice(9);
+        let edges = directed_edges(&triangles, &[]);
+        let w = edge_weights(&positions, &triangles, &edges, positions.len());
+        let cot60 = 1.0 / 3f64.sqrt();
+        let mut interior = 0;
+        for v in 0..positions.len() as u32 {
+            let around: Vec<usize> = (0..edges.len()).filter(|&e| edges[e].0 == v).collect();
+            if around.len() != 6 {
+                continue; // on the boundary
+            }
+            interior += 1;
+            let mut sum = [0.0, 0.0];
+            for &e in &around {
+                // Two 60° angles face every interior edge: ½ (cot 60° + cot 60°).
+                assert!((w[e] - cot60).abs() < 1e-12, "{}", w[e]);
+                let (p, q) = (positions[v as usize], positions[edges[e].1 as usize]);
+                sum = [sum[0] + w[e] * (q[0] - p[0]), sum[1] + w[e] * (q[1] - p[1])];
+            }
+            assert!(sum[0].abs() < 1e-12 && sum[1].abs() < 1e-12, "{sum:?}");
+        }
+        assert!(interior > 30, "{interior}");
+    }
+
+    #[test]
+    fn negative_cotangents_are_floored_and_the_start_stays_fold_free() {
+        let (mut positions, triangles) = lattice(9);
+        // Squash the middle rows towards each other: angles of ~150° face some edges, whose
+        // cotangent weights turn negative (an unclamped harmonic map could fold there).
+        let h = 3f64.sqrt() / 2.0;
+        for p in positions.iter_mut() {
+            let r = (p[1] / h).round();
+            if r >= 4.0 {
+                p[1] -= 0.8 * h;
+            }
+        }
+        let edges = directed_edges(&triangles, &[]);
+        let w = edge_weights(&positions, &triangles, &edges, positions.len());
+        let mean = w.iter().sum::<f64>() / w.len() as f64;
+        assert!(w.iter().all(|&x| x > 0.0));
+        let floored = w.iter().filter(|&&x| (x - CLAMP * w[0].max(mean)).abs() < 0.5 * x).count();
+        assert!(floored > 0, "no weight was floored: {w:?}");
+        // The boundary loop of the lattice, counter-clockwise.
+        let k = 9u32;
+        let mut lp: Vec<u32> = (0..k).collect();
+        lp.extend((1..k).map(|r| r * k + k - 1));
+        lp.extend((0..k - 1).rev().map(|c| (k - 1) * k + c));
+        lp.extend((1..k - 1).rev().map(|r| r * k));
+        let uv = tutte_embedding(&positions, &triangles, &[lp]).unwrap();
+        let areas: Vec<f64> = triangles.iter().map(|t| signed_area(&uv, t)).collect();
+        assert!(areas.iter().all(|&a| a > 0.0), "{:?}", areas.iter().copied().fold(f64::INFINITY, f64::min));
+    }
+
+    #[test]
+    fn virtual_fan_edges_get_a_small_share_of_the_mean_weight() {
+        let (positions, triangles) = lattice(5);
+        let n = positions.len();
+        // A virtual hub joined to the first row.
+        let hubs: Vec<(u32, u32)> = (0..5).map(|c| (c, n as u32)).collect();
+        let edges = directed_edges(&triangles, &hubs);
+        let w = edge_weights(&positions, &triangles, &edges, n);
+        let mesh: Vec<f64> = edges
+            .iter()
+            .zip(&w)
+            .filter(|(e, _)| (e.0 as usize) < n && (e.1 as usize) < n)
+            .map(|(_, &x)| x)
+            .collect();
+        let mean = mesh.iter().sum::<f64>() / mesh.len() as f64;
+        for (e, &x) in edges.iter().zip(&w) {
+            if e.0 as usize == n || e.1 as usize == n {
+                assert!((x - HUB * mean).abs() < 1e-15 * mean, "{x} against {mean}");
+            }
+        }
+    }
 }
