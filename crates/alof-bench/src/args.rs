@@ -39,10 +39,15 @@ pub struct BenchArgs {
     /// Folder of mesh files to benchmark (every .obj/.off/.ply/.stl[.gz] in it).
     #[arg(long, value_name = "DIR")]
     pub meshes: Option<PathBuf>,
-    /// Vertex counts of procedural bumpy disks with holes, comma-separated (when neither this
-    /// nor --meshes is given: 2000,10000,100000,1000000,4000000).
+    /// Vertex counts of procedural bumpy disks with holes, comma-separated (when none of this,
+    /// --meshes and --subdivided is given: 2000,10000,100000,1000000,4000000).
     #[arg(long, value_delimiter = ',')]
     pub sizes: Vec<usize>,
+    /// Subdivided real meshes, comma-separated: `PATH@loop:K` (K steps of Loop subdivision)
+    /// or `PATH@mid:K` (K midpoint 1-to-4 splits) of the mesh at PATH, cleaned first; about
+    /// 4^K times its vertices. The growth exponent is fitted per base mesh and scheme.
+    #[arg(long, value_delimiter = ',', value_name = "SPEC")]
+    pub subdivided: Vec<String>,
     /// Where to write the table.
     #[arg(long, default_value = "BENCHMARKS.md")]
     pub out: PathBuf,
@@ -57,7 +62,7 @@ pub struct BenchArgs {
 /// `alof-bench bench-case` (internal).
 #[derive(Debug, Args)]
 pub struct BenchCaseArgs {
-    /// A mesh path or `bumpy:N`.
+    /// A mesh path, `bumpy:N`, `PATH@mid:K` or `PATH@loop:K`.
     pub spec: String,
     /// One run only.
     #[arg(long)]

@@ -6,6 +6,13 @@
 //! generated first (file I/O is not timed), then the whole in-memory pipeline runs `repeat`
 //! times (at least 3 and until 1 s has passed, at most 50) and the run with the median total
 //! time is reported, stage by stage.
+//!
+//! A case is a SPEC: a mesh path, `bumpy:N` (a procedural bumpy disk of about N vertices), or
+//! `PATH@mid:K` / `PATH@loop:K` (`--subdivided`): the mesh at PATH cleaned as the pipeline
+//! cleans it, its triangles subdivided K times by [`crate::subdivide`] (midpoint or Loop), a
+//! real surface at 4^K times the size. Reading, cleaning and subdividing the input are not
+//! timed; the pipeline then runs on the subdivided triangles like on any file (cleaning
+//! included).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -17,12 +24,13 @@ use serde::{Deserialize, Serialize};
 
 use alof::io::RawMesh;
 use alof::shapes::bumpy_disk_with_holes;
-use alof::{Options, parameterize};
+use alof::{CleanOptions, Options, TriMesh, parameterize};
 
 use alof_cli::error::BadInput;
 use alof_cli::output::{check_output_path, write_text};
 
 use crate::args::{BenchArgs, BenchCaseArgs};
+use crate::subdivide::Scheme;
 
 /// One case's measurements, passed from child to parent as JSON.
 #[derive(Debug, Serialize, Deserialize)]
@@ -57,7 +65,124 @@ struct CaseResult {
     factor_nnz: usize,
     /// The factors' orderings (`amd`, `nd`, `dense`; distinct ones joined by `+`).
     ordering: String,
+    /// For a subdivided mesh, its base mesh and scheme (`face_holes.off, Loop`): the cases
+    /// the growth exponent is fitted over.
+    #[serde(default)]
+    subdivided: Option<String>,
     error: Option<String>,
+}
+
+impl CaseResult {
+    /// The row of a case that failed (`error`) before any figure was measured.
+    fn rejected(
+        spec: &Spec,
+        vertices: usize,
+        triangles: usize,
+        peak_mb: f64,
+        error: String,
+    ) -> Self {
+        CaseResult {
+            name: spec.name(),
+            vertices,
+            triangles,
+            charts: 0,
+            boundary_loops: 0,
+            runs: 0,
+            stages_ms: Vec::new(),
+            total_ms: 0.0,
+            paper_ms: 0.0,
+            peak_mb,
+            l2: None,
+            linf: None,
+            flipped: 0,
+            paper_flipped: 0,
+            zero_area: 0,
+            overlaps: 0,
+            boundary_crossings: 0,
+            solves: 0,
+            factor_nnz: 0,
+            ordering: String::new(),
+            subdivided: spec.group(),
+            error: Some(error),
+        }
+    }
+}
+
+/// A benchmark case: `bumpy:N`, a mesh path, or `PATH@mid:K` / `PATH@loop:K`.
+#[derive(Clone, Debug, PartialEq)]
+enum Spec {
+    /// A procedural bumpy disk of about N vertices.
+    Bumpy(usize),
+    /// A mesh file.
+    File(PathBuf),
+    /// A mesh file, cleaned, then subdivided `steps` times.
+    Subdivided {
+        path: PathBuf,
+        scheme: Scheme,
+        steps: usize,
+    },
+}
+
+impl Spec {
+    /// Parses a SPEC. A path whose last `@` is followed by exactly `mid:K` or `loop:K`, K a
+    /// whole number, is subdivided; anything else is a path (other `@`s belong to it).
+    fn parse(spec: &str) -> Result<Spec, BadInput> {
+        if let Some(n) = spec.strip_prefix("bumpy:") {
+            return n
+                .parse()
+                .map(Spec::Bumpy)
+                .map_err(|_| BadInput(format!("bad vertex count in {spec}")));
+        }
+        if let Some((path, suffix)) = spec.rsplit_once('@') {
+            let subdivided = [Scheme::Midpoint, Scheme::Loop].into_iter().find_map(|s| {
+                let k = suffix.strip_prefix(s.keyword())?.strip_prefix(':')?;
+                let steps = k
+                    .bytes()
+                    .all(|b| b.is_ascii_digit())
+                    .then(|| k.parse::<usize>().ok())??;
+                Some((s, steps))
+            });
+            if let Some((scheme, steps)) = subdivided {
+                return Ok(Spec::Subdivided {
+                    path: PathBuf::from(path),
+                    scheme,
+                    steps,
+                });
+            }
+        }
+        Ok(Spec::File(PathBuf::from(spec)))
+    }
+
+    fn file_name(path: &Path) -> String {
+        path.file_name().map_or_else(
+            || path.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        )
+    }
+
+    /// The case's name in the table (`face_holes.off`, `face_holes.off, Loop ×4`; a bumpy
+    /// disk's name says its holes, known once generated: see [`load`]).
+    fn name(&self) -> String {
+        match self {
+            Spec::Bumpy(n) => format!("bumpy:{n}"),
+            Spec::File(path) => Spec::file_name(path),
+            Spec::Subdivided {
+                path,
+                scheme,
+                steps,
+            } => format!("{}, {} ×{steps}", Spec::file_name(path), scheme.label()),
+        }
+    }
+
+    /// For a subdivided mesh, its base mesh and scheme (`face_holes.off, Loop`).
+    fn group(&self) -> Option<String> {
+        match self {
+            Spec::Subdivided { path, scheme, .. } => {
+                Some(format!("{}, {}", Spec::file_name(path), scheme.label()))
+            }
+            _ => None,
+        }
+    }
 }
 
 fn ms(d: Duration) -> f64 {
@@ -78,32 +203,60 @@ fn peak_mb() -> f64 {
         .map_or(0.0, |kb| kb / 1024.0)
 }
 
-fn load(spec: &str) -> Result<(String, RawMesh)> {
-    if let Some(n) = spec.strip_prefix("bumpy:") {
-        let n: usize = n
-            .parse()
-            .with_context(|| format!("bad vertex count in {spec}"))?;
-        let holes = if n >= 5000 { 3 } else { 0 };
-        let mesh = bumpy_disk_with_holes(n, holes, 7);
-        let name = format!("bumpy disk {holes} holes (procedural)");
-        return Ok((
-            name,
-            RawMesh::from_triangles(mesh.positions, &mesh.triangles),
-        ));
+/// The SPEC again, as `bench-case` takes it.
+impl std::fmt::Display for Spec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Spec::Bumpy(n) => write!(f, "bumpy:{n}"),
+            Spec::File(path) => write!(f, "{}", path.display()),
+            Spec::Subdivided {
+                path,
+                scheme,
+                steps,
+            } => write!(f, "{}@{}:{steps}", path.display(), scheme.keyword()),
+        }
     }
-    let path = Path::new(spec);
-    let raw = alof::io::read_path(path)?;
-    let name = path
-        .file_name()
-        .map_or(spec.to_string(), |n| n.to_string_lossy().into_owned());
-    Ok((name, raw))
+}
+
+/// The case's mesh and name. A subdivided mesh is cleaned with `clean` (the pipeline's own
+/// cleaning options) before it is subdivided, so that the scheme sees an oriented manifold mesh.
+fn load(spec: &Spec, clean: &CleanOptions) -> Result<(String, RawMesh)> {
+    match spec {
+        Spec::Bumpy(n) => {
+            let holes = if *n >= 5000 { 3 } else { 0 };
+            let mesh = bumpy_disk_with_holes(*n, holes, 7);
+            let name = format!("bumpy disk {holes} holes (procedural)");
+            Ok((
+                name,
+                RawMesh::from_triangles(mesh.positions, &mesh.triangles),
+            ))
+        }
+        Spec::File(path) => Ok((spec.name(), alof::io::read_path(path)?)),
+        Spec::Subdivided {
+            path,
+            scheme,
+            steps,
+        } => {
+            let raw = alof::io::read_path(path)?;
+            let TriMesh {
+                positions,
+                triangles,
+            } = alof::clean(&raw, clean)
+                .with_context(|| format!("cleaning {} before subdividing it", path.display()))?
+                .mesh;
+            drop(raw);
+            let (positions, triangles) = scheme.apply(positions, triangles, *steps);
+            Ok((spec.name(), RawMesh::from_triangles(positions, &triangles)))
+        }
+    }
 }
 
 /// `alof-bench bench-case SPEC` (child): prints one JSON line.
 pub fn run_case(args: &BenchCaseArgs) -> Result<()> {
-    let (name, raw) = load(&args.spec)?;
+    let spec = Spec::parse(&args.spec)?;
     let mut options = Options::default();
     options.eigen.solver = args.solver.solver();
+    let (name, raw) = load(&spec, &options.clean)?;
     // The first result is kept for its figures (the pipeline is deterministic); later runs only
     // for their timings, so that the peak memory is that of one run.
     let mut first = None;
@@ -130,26 +283,7 @@ pub fn run_case(args: &BenchCaseArgs) -> Result<()> {
     let result = if let Some(error) = failure {
         CaseResult {
             name,
-            vertices: raw.positions.len(),
-            triangles: raw.n_faces(),
-            charts: 0,
-            boundary_loops: 0,
-            runs: 0,
-            stages_ms: Vec::new(),
-            total_ms: 0.0,
-            paper_ms: 0.0,
-            peak_mb: peak_mb(),
-            l2: None,
-            linf: None,
-            flipped: 0,
-            paper_flipped: 0,
-            zero_area: 0,
-            overlaps: 0,
-            boundary_crossings: 0,
-            solves: 0,
-            factor_nnz: 0,
-            ordering: String::new(),
-            error: Some(error),
+            ..CaseResult::rejected(&spec, raw.positions.len(), raw.n_faces(), peak_mb(), error)
         }
     } else {
         runs.sort_by_key(|t| t.total());
@@ -199,6 +333,7 @@ pub fn run_case(args: &BenchCaseArgs) -> Result<()> {
             solves: r.charts.iter().map(|c| c.eigen_solves).sum(),
             factor_nnz: r.charts.iter().map(|c| c.factor_nnz).sum(),
             ordering: orderings(&r.charts),
+            subdivided: spec.group(),
             error: None,
         }
     };
@@ -206,11 +341,13 @@ pub fn run_case(args: &BenchCaseArgs) -> Result<()> {
     Ok(())
 }
 
-/// Least-squares slope of log(total) against log(V) over the procedural cases.
-fn growth_exponent(results: &[CaseResult]) -> Option<f64> {
-    let pts: Vec<(f64, f64)> = results
-        .iter()
-        .filter(|r| r.name.contains("procedural") && r.error.is_none() && r.vertices >= 5000)
+/// The growth exponent k of the total time over some cases: the least-squares slope of
+/// `log t = a + k log V`, i.e. `k = Σ (x − x̄)(y − ȳ) / Σ (x − x̄)²` with `x = log V`,
+/// `y = log t`, over the cases that ran. `None` below two distinct vertex counts.
+fn growth_exponent<'a>(cases: impl IntoIterator<Item = &'a CaseResult>) -> Option<f64> {
+    let pts: Vec<(f64, f64)> = cases
+        .into_iter()
+        .filter(|r| r.error.is_none() && r.vertices > 0 && r.total_ms > 0.0)
         .map(|r| ((r.vertices as f64).ln(), r.total_ms.ln()))
         .collect();
     if pts.len() < 2 {
@@ -223,7 +360,29 @@ fn growth_exponent(results: &[CaseResult]) -> Option<f64> {
     );
     let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
     let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
-    Some(sxy / sxx)
+    (sxx > 0.0).then(|| sxy / sxx)
+}
+
+/// The procedural cases of 5,000 vertices or more, the growth exponent's first fit.
+fn procedural(results: &[CaseResult]) -> impl Iterator<Item = &CaseResult> {
+    results
+        .iter()
+        .filter(|r| r.name.contains("procedural") && r.vertices >= 5000)
+}
+
+/// The subdivided cases grouped by base mesh and scheme, groups in order of appearance.
+fn subdivided_groups(results: &[CaseResult]) -> Vec<(&str, Vec<&CaseResult>)> {
+    let mut groups: Vec<(&str, Vec<&CaseResult>)> = Vec::new();
+    for r in results {
+        let Some(g) = r.subdivided.as_deref() else {
+            continue;
+        };
+        match groups.iter_mut().find(|(name, _)| *name == g) {
+            Some((_, cases)) => cases.push(r),
+            None => groups.push((g, vec![r])),
+        }
+    }
+    groups
 }
 
 fn machine() -> String {
@@ -243,7 +402,7 @@ fn machine() -> String {
 pub fn run(args: &BenchArgs) -> Result<()> {
     check_output_path(&args.out)?;
     let exe = std::env::current_exe().context("locating the alof-bench binary")?;
-    let mut specs: Vec<String> = Vec::new();
+    let mut specs: Vec<Spec> = Vec::new();
     if let Some(dir) = &args.meshes {
         let entries = std::fs::read_dir(dir).map_err(|e| {
             BadInput(format!(
@@ -256,64 +415,53 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             .filter(|p| alof::io::format_from_path(p).is_some())
             .collect();
         files.sort();
-        specs.extend(files.iter().map(|p| p.display().to_string()));
+        specs.extend(files.into_iter().map(Spec::File));
     }
-    let sizes: &[usize] = if args.sizes.is_empty() && args.meshes.is_none() {
-        &[2000, 10_000, 100_000, 1_000_000, 4_000_000]
-    } else {
-        &args.sizes
-    };
-    specs.extend(sizes.iter().map(|n| format!("bumpy:{n}")));
+    let sizes: &[usize] =
+        if args.sizes.is_empty() && args.meshes.is_none() && args.subdivided.is_empty() {
+            &[2000, 10_000, 100_000, 1_000_000, 4_000_000]
+        } else {
+            &args.sizes
+        };
+    specs.extend(sizes.iter().map(|&n| Spec::Bumpy(n)));
+    for s in &args.subdivided {
+        match Spec::parse(s)? {
+            spec @ Spec::Subdivided { .. } => specs.push(spec),
+            _ => {
+                return Err(BadInput(format!(
+                    "--subdivided {s}: expected PATH@mid:K or PATH@loop:K, K a whole number"
+                ))
+                .into());
+            }
+        }
+    }
     if specs.is_empty() {
-        return Err(
-            BadInput("nothing to benchmark: give --meshes DIR and/or --sizes".into()).into(),
-        );
+        return Err(BadInput(
+            "nothing to benchmark: give --meshes DIR, --sizes and/or --subdivided".into(),
+        )
+        .into());
     }
     let mut results = Vec::new();
     for spec in &specs {
-        eprintln!("bench: {spec}");
+        let arg = spec.to_string();
+        eprintln!("bench: {arg}");
         let out = Process::new(&exe)
-            .args(["bench-case", spec])
+            .args(["bench-case", &arg])
             .args(if args.quick { &["--once"][..] } else { &[][..] })
             .args(["--solver", args.solver.name()])
             .output()
-            .with_context(|| format!("running the benchmark case {spec}"))?;
+            .with_context(|| format!("running the benchmark case {arg}"))?;
         if !out.status.success() {
-            let name = Path::new(spec)
-                .file_name()
-                .map_or(spec.clone(), |n| n.to_string_lossy().into_owned());
             let msg = String::from_utf8_lossy(&out.stderr)
                 .trim()
                 .replace('\n', " ");
-            eprintln!("bench: {spec}: {msg}");
-            results.push(CaseResult {
-                name,
-                vertices: 0,
-                triangles: 0,
-                charts: 0,
-                boundary_loops: 0,
-                runs: 0,
-                stages_ms: Vec::new(),
-                total_ms: 0.0,
-                paper_ms: 0.0,
-                peak_mb: 0.0,
-                l2: None,
-                linf: None,
-                flipped: 0,
-                paper_flipped: 0,
-                zero_area: 0,
-                overlaps: 0,
-                boundary_crossings: 0,
-                solves: 0,
-                factor_nnz: 0,
-                ordering: String::new(),
-                error: Some(msg),
-            });
+            eprintln!("bench: {arg}: {msg}");
+            results.push(CaseResult::rejected(spec, 0, 0, 0.0, msg));
             continue;
         }
         let line = String::from_utf8_lossy(&out.stdout);
         let r: CaseResult = serde_json::from_str(line.trim())
-            .with_context(|| format!("parsing the result of {spec}"))?;
+            .with_context(|| format!("parsing the result of {arg}"))?;
         results.push(r);
     }
     let md = markdown(&results);
@@ -338,7 +486,10 @@ fn markdown(results: &[CaseResult]) -> String {
          `multilevel` (the multilevel eigen solver, the default from 150k vertices), `symbolic` \
          is the hierarchy's setup, `numeric` the coarsest level's factorization, `eigen` the \
          LOBPCG iterations of all levels, `solves` the V-cycle applications (one per vector) \
-         and `nnz(L)` the coarsest factor's values.\n",
+         and `nnz(L)` the coarsest factor's values. \
+         Rows `MESH, Loop ×K` and `MESH, midpoint ×K` are \
+         that shared mesh, cleaned, subdivided K times (Loop's scheme, or 1-to-4 midpoint \
+         splits: the same surface, finer); reading, cleaning and subdividing are not timed.\n",
         machine()
     );
     let stage_names: Vec<String> = results
@@ -401,11 +552,34 @@ fn markdown(results: &[CaseResult]) -> String {
             r.runs
         );
     }
-    if let Some(k) = growth_exponent(results) {
+    if let Some(k) = growth_exponent(procedural(results)) {
         let _ = writeln!(
             s,
             "\nGrowth of the total time with V over the procedural meshes (least-squares fit of \
              log t = a + k log V): k = {k:.2}."
+        );
+    }
+    let fits: Vec<String> = subdivided_groups(results)
+        .into_iter()
+        .filter_map(|(group, cases)| {
+            let ran: Vec<&CaseResult> = cases.into_iter().filter(|r| r.error.is_none()).collect();
+            let k = growth_exponent(ran.iter().copied())?;
+            let (lo, hi) = ran.iter().fold((usize::MAX, 0), |(lo, hi), r| {
+                (lo.min(r.vertices), hi.max(r.vertices))
+            });
+            Some(format!(
+                "{group}: k = {k:.2} ({} cases, V {}–{})",
+                ran.len(),
+                fmt_count(lo),
+                fmt_count(hi)
+            ))
+        })
+        .collect();
+    if !fits.is_empty() {
+        let _ = writeln!(
+            s,
+            "\nThe same fit over the subdivided meshes, per base mesh and scheme: {}.",
+            fits.join("; ")
         );
     }
     s
@@ -445,5 +619,88 @@ fn fmt_ms(v: f64) -> String {
         format!("{v:.1}")
     } else {
         format!("{v:.2}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn specs_parse_and_print_back() {
+        let s = Spec::parse("../shared/meshes/face_holes.off@loop:4").unwrap();
+        assert_eq!(
+            s,
+            Spec::Subdivided {
+                path: PathBuf::from("../shared/meshes/face_holes.off"),
+                scheme: Scheme::Loop,
+                steps: 4
+            }
+        );
+        assert_eq!(s.name(), "face_holes.off, Loop ×4");
+        assert_eq!(s.group().as_deref(), Some("face_holes.off, Loop"));
+        assert_eq!(s.to_string(), "../shared/meshes/face_holes.off@loop:4");
+        // Only the last `@` can start a subdivision; other `@`s belong to the path.
+        let s = Spec::parse("a@b/camelhead.off@mid:0").unwrap();
+        assert_eq!(s.name(), "camelhead.off, midpoint ×0");
+        assert_eq!(s.to_string(), "a@b/camelhead.off@mid:0");
+        assert_eq!(
+            Spec::parse("dir@home/x.obj").unwrap(),
+            Spec::File(PathBuf::from("dir@home/x.obj"))
+        );
+        assert_eq!(Spec::parse("bumpy:2000").unwrap(), Spec::Bumpy(2000));
+        assert_eq!(Spec::File(PathBuf::from("a/b.off")).group(), None);
+        // Not exactly `@mid:K` / `@loop:K`: a path (`--subdivided` rejects it).
+        for path in [
+            "x.off@loop:",
+            "x.off@mid:two",
+            "x.off@loop:+1",
+            "a@loop:2.off",
+        ] {
+            assert_eq!(Spec::parse(path).unwrap(), Spec::File(PathBuf::from(path)));
+        }
+        assert!(Spec::parse("bumpy:many").is_err());
+    }
+
+    fn case(name: &str, group: Option<&str>, vertices: usize, total_ms: f64) -> CaseResult {
+        let spec = Spec::File(PathBuf::from(name));
+        CaseResult {
+            total_ms,
+            error: None,
+            subdivided: group.map(str::to_string),
+            ..CaseResult::rejected(&spec, vertices, 2 * vertices, 1.0, String::new())
+        }
+    }
+
+    #[test]
+    fn growth_exponents_fit_procedural_and_each_subdivided_group() {
+        // t = 3·V^1.5 procedural, t = V^1.2 and t = 0.5·V for two subdivided groups.
+        let mut results: Vec<CaseResult> = [1e4f64, 1e5, 1e6]
+            .iter()
+            .map(|&v| case("p (procedural)", None, v as usize, 3.0 * v.powf(1.5)))
+            .collect();
+        for v in [3e5f64, 1.2e6] {
+            results.push(case("a", Some("a.off, Loop"), v as usize, v.powf(1.2)));
+            results.push(case("b", Some("b.off, midpoint"), v as usize, 0.5 * v));
+        }
+        results.push(case("c", Some("c.off, Loop"), 1000, 5.0)); // one case: no fit
+        let k = growth_exponent(procedural(&results)).unwrap();
+        assert!((k - 1.5).abs() < 1e-9, "{k}");
+        let groups = subdivided_groups(&results);
+        let names: Vec<&str> = groups.iter().map(|g| g.0).collect();
+        assert_eq!(names, ["a.off, Loop", "b.off, midpoint", "c.off, Loop"]);
+        let k = growth_exponent(groups[0].1.iter().copied()).unwrap();
+        assert!((k - 1.2).abs() < 1e-9, "{k}");
+        let k = growth_exponent(groups[1].1.iter().copied()).unwrap();
+        assert!((k - 1.0).abs() < 1e-9, "{k}");
+        assert_eq!(growth_exponent(groups[2].1.iter().copied()), None);
+        let md = markdown(&results);
+        assert!(
+            md.contains(
+                "per base mesh and scheme: a.off, Loop: k = 1.20 (2 cases, V 300k–1.2M); \
+                 b.off, midpoint: k = 1.00 (2 cases, V 300k–1.2M)."
+            ),
+            "{md}"
+        );
     }
 }

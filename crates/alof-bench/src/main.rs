@@ -14,6 +14,7 @@ mod bench;
 mod bench_edit;
 mod bench_peers;
 mod bench_pins;
+mod subdivide;
 
 use std::process::ExitCode;
 

@@ -92,6 +92,52 @@ fn bench_runs_each_case_in_a_bench_case_child() {
 }
 
 #[test]
+fn bench_subdivided_cases_are_named_by_mesh_and_scheme_and_fitted_per_group() {
+    let dir = scratch("subdivided");
+    let grid = dir.join("grid.obj");
+    write_grid(&grid);
+    let missing = dir.join("missing.off");
+    let list = [
+        format!("{}@loop:2", s(&grid)),
+        format!("{}@mid:1", s(&grid)),
+        format!("{}@mid:2", s(&grid)),
+        format!("{}@loop:1", s(&missing)),
+    ]
+    .join(",");
+    let out = dir.join("BENCHMARKS.md");
+    let md = table(
+        &["bench", "--subdivided", &list, "--quick", "--out", s(&out)],
+        &out,
+    );
+    // 49 vertices, 120 edges, 72 triangles: (V, F) → (V + E, 4F), E → 2E + 3F.
+    assert!(
+        md.contains("| grid.obj, Loop ×2 | 625 | 1152 | 1 | 1 |"),
+        "{md}"
+    );
+    assert!(
+        md.contains("| grid.obj, midpoint ×1 | 169 | 288 | 1 | 1 |"),
+        "{md}"
+    );
+    assert!(
+        md.contains("| grid.obj, midpoint ×2 | 625 | 1152 | 1 | 1 |"),
+        "{md}"
+    );
+    assert!(
+        md.contains("| missing.off, Loop ×1 | 0 | 0 | rejected: "),
+        "{md}"
+    );
+    // --subdivided alone runs no procedural case.
+    assert!(!md.contains("procedural"), "{md}");
+    // Two midpoint cases give a fit; one Loop case that ran does not.
+    assert!(
+        md.contains("per base mesh and scheme: grid.obj, midpoint: k = "),
+        "{md}"
+    );
+    assert!(!md.contains("grid.obj, Loop: k ="), "{md}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn bench_pins_and_bench_edit_write_their_tables() {
     let dir = scratch("pins-edit");
     let out = dir.join("pins.md");
@@ -216,6 +262,14 @@ fn bad_requests_exit_1_before_any_work() {
             "does not exist",
         ),
         (vec!["bench", "--frobnicate"], "unexpected argument"),
+        (
+            vec!["bench", "--subdivided", "mesh.off"],
+            "expected PATH@mid:K or PATH@loop:K",
+        ),
+        (
+            vec!["bench", "--subdivided", "mesh.off@loop:x"],
+            "expected PATH@mid:K or PATH@loop:K",
+        ),
     ] {
         let out = alof_bench(&args);
         let err = String::from_utf8_lossy(&out.stderr);
