@@ -65,6 +65,9 @@ struct CaseResult {
     factor_nnz: usize,
     /// The factors' orderings (`amd`, `nd`, `dense`; distinct ones joined by `+`).
     ordering: String,
+    /// The eigen solver paths taken (see [`eigen_paths`]).
+    #[serde(default)]
+    eigen_path: String,
     /// For a subdivided mesh, its base mesh and scheme (`face_holes.off, Loop`): the cases
     /// the growth exponent is fitted over.
     #[serde(default)]
@@ -102,6 +105,7 @@ impl CaseResult {
             solves: 0,
             factor_nnz: 0,
             ordering: String::new(),
+            eigen_path: String::new(),
             subdivided: spec.group(),
             error: Some(error),
         }
@@ -333,6 +337,7 @@ pub fn run_case(args: &BenchCaseArgs) -> Result<()> {
             solves: r.charts.iter().map(|c| c.eigen_solves).sum(),
             factor_nnz: r.charts.iter().map(|c| c.factor_nnz).sum(),
             ordering: orderings(&r.charts),
+            eigen_path: eigen_paths(&r.charts),
             subdivided: spec.group(),
             error: None,
         }
@@ -486,8 +491,10 @@ fn markdown(results: &[CaseResult]) -> String {
          `multilevel` (the multilevel eigen solver, the default from 150k vertices), `symbolic` \
          is the hierarchy's setup, `numeric` the coarsest level's factorization, `eigen` the \
          LOBPCG iterations of all levels, `solves` the V-cycle applications (one per vector) \
-         and `nnz(L)` the coarsest factor's values. \
-         Rows `MESH, Loop ×K` and `MESH, midpoint ×K` are \
+         and `nnz(L)` the coarsest factor's values. `eigen path` says which solver gave the \
+         eigenvectors: `multilevel`, `direct` (shift-invert Lanczos), `dense`, or \
+         `multilevel→direct (fell back)` where the multilevel solve did not converge and the \
+         direct one ran (its time included). Rows `MESH, Loop ×K` and `MESH, midpoint ×K` are \
          that shared mesh, cleaned, subdivided K times (Loop's scheme, or 1-to-4 midpoint \
          splits: the same surface, finer); reading, cleaning and subdividing are not timed.\n",
         machine()
@@ -503,7 +510,7 @@ fn markdown(results: &[CaseResult]) -> String {
     }
     let _ = writeln!(
         s,
-        " total ms | §3 only ms | peak MiB | solves | nnz(L) | ordering | L² | L∞ | flipped | zero-area | overlaps | bnd × | flipped by §3 | runs |"
+        " total ms | §3 only ms | peak MiB | solves | nnz(L) | ordering | eigen path | L² | L∞ | flipped | zero-area | overlaps | bnd × | flipped by §3 | runs |"
     );
     let _ = write!(s, "|---|--:|--:|--:|--:|");
     for _ in &stage_names {
@@ -511,7 +518,7 @@ fn markdown(results: &[CaseResult]) -> String {
     }
     let _ = writeln!(
         s,
-        "--:|--:|--:|--:|--:|---|--:|--:|--:|--:|--:|--:|--:|--:|"
+        "--:|--:|--:|--:|--:|---|---|--:|--:|--:|--:|--:|--:|--:|--:|"
     );
     for r in results {
         if let Some(e) = &r.error {
@@ -535,13 +542,14 @@ fn markdown(results: &[CaseResult]) -> String {
         }
         let _ = writeln!(
             s,
-            " {} | {} | {:.0} | {} | {} | {} | {:.4} | {:.3} | {} | {} | {} | {} | {} | {} |",
+            " {} | {} | {:.0} | {} | {} | {} | {} | {:.4} | {:.3} | {} | {} | {} | {} | {} | {} |",
             fmt_ms(r.total_ms),
             fmt_ms(r.paper_ms),
             r.peak_mb,
             r.solves,
             fmt_count(r.factor_nnz),
             r.ordering,
+            r.eigen_path,
             r.l2.unwrap_or(f64::NAN),
             r.linf.unwrap_or(f64::NAN),
             r.flipped,
@@ -583,6 +591,25 @@ fn markdown(results: &[CaseResult]) -> String {
         );
     }
     s
+}
+
+/// The eigen solver path of each chart — `multilevel`, `direct` (shift-invert Lanczos on a
+/// sparse factor), `dense`, or `multilevel→direct (fell back)` where the multilevel solve did
+/// not converge and the direct one ran ([`alof::ChartReport::eigen_fell_back`]) — the
+/// distinct ones joined by `+`.
+fn eigen_paths(charts: &[alof::ChartReport]) -> String {
+    let mut names: Vec<&str> = charts
+        .iter()
+        .map(|c| match c.eigen_method {
+            _ if c.eigen_fell_back => "multilevel→direct (fell back)",
+            alof::EigenMethod::Multilevel => "multilevel",
+            alof::EigenMethod::ShiftInvertLanczos => "direct",
+            alof::EigenMethod::Dense => "dense",
+        })
+        .collect();
+    names.sort_unstable();
+    names.dedup();
+    names.join("+")
 }
 
 /// `nd`, `amd`, `dense`, `multilevel`, or the distinct ones of several charts joined by `+`.

@@ -128,6 +128,18 @@ fn bench_subdivided_cases_are_named_by_mesh_and_scheme_and_fitted_per_group() {
     );
     // --subdivided alone runs no procedural case.
     assert!(!md.contains("procedural"), "{md}");
+    assert!(md.contains("| ordering | eigen path |"), "{md}");
+    let row = |name: &str| {
+        md.lines()
+            .find(|l| l.starts_with(&format!("| {name} |")))
+            .unwrap_or_else(|| panic!("no row {name}:\n{md}"))
+            .to_string()
+    };
+    assert!(
+        row("grid.obj, midpoint ×1").contains("| dense | dense |"),
+        "{md}"
+    );
+    assert!(row("grid.obj, midpoint ×2").contains("| direct |"), "{md}");
     // Two midpoint cases give a fit; one Loop case that ran does not.
     assert!(
         md.contains("per base mesh and scheme: grid.obj, midpoint: k = "),
