@@ -18,7 +18,7 @@
 //! * [`loop_subdivide`] is Loop's scheme (C. Loop, *Smooth Subdivision Surfaces Based on
 //!   Triangles*, 1987), with Warren's simplified weight β (J. Warren, *Subdivision Methods for
 //!   Geometric Design*, 1995) instead of Loop's original
-//!   `β = (5/8 − (3/8 + cos(2π/n)/4)²)/n` (the two agree at valence 6):
+//!   `β = (5/8 − (3/8 + cos(2π/n)/4)²)/n` (the two agree at valence 3 and 6):
 //!   - interior edge `ab` with opposite vertices `c`, `d`: `m = 3/8 (a + b) + 1/8 (c + d)`;
 //!   - boundary edge (one triangle): `m = (a + b) / 2`;
 //!   - interior even vertex `v` of valence `n` with neighbours `v_i`:
@@ -36,8 +36,9 @@
 //!   boundary neighbours (a pinched vertex, or one on a non-manifold edge), an interior vertex
 //!   of valence below 3 (only possible for degenerate inputs such as two triangles glued back
 //!   to back) and a vertex of no triangle stay where they are. A triangle with a repeated
-//!   index is split like any other (its degenerate "edge" `aa` gets the vertex `a`'s position)
-//!   and its vertices stay where they are.
+//!   index, `(a, a, b)`, is split like any other (its degenerate "edge" `aa` gets `a`'s
+//!   position) and `a` stays where it is. (The benchmark subdivides cleaned meshes, which
+//!   have none of these; the fallbacks only keep other input from panicking.)
 //!
 //! Cost: one sort of the `3F` triangle sides per step (`O(F log F)`), flat arrays only.
 
