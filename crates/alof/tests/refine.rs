@@ -261,6 +261,8 @@ fn the_scaffold_keeps_a_self_overlapping_ramp_overlap_free() {
             tolerance: 1e-5,
             refresh_every: 1,
             newton_below: 1e-2,
+            excess_tolerance: 0.0,
+            isotropic: false,
             prevent_overlaps: prevent,
         };
         let mut uv = start.clone();
@@ -280,4 +282,46 @@ fn the_scaffold_keeps_a_self_overlapping_ramp_overlap_free() {
     assert!(results[0].0 > 0, "{results:?}");
     assert_eq!(results[1].0, 0, "{results:?}");
     assert!(results[1].1 > 0, "{results:?}");
+}
+
+#[test]
+fn the_isotropic_step_reaches_the_coupled_steps_optimum_from_a_near_isometric_start() {
+    use alof::refine::slim::{SlimOptions, minimize};
+    // A spherical cap (not developable: the optimum is not an isometry), started from its
+    // orthographic projection (fold-free, stretched towards the rim).
+    let mesh = spherical_cap(1.0, 0.9, 24);
+    let start: Vec<[f64; 2]> = mesh.positions.iter().map(|p| [p[0], p[1]]).collect();
+    let d0 = distortion(&mesh.positions, &mesh.triangles, &start, &mesh.triangles);
+    assert_eq!((d0.flipped, d0.zero_area), (0, 0));
+    let run = |isotropic: bool| {
+        let options = SlimOptions {
+            energy: Energy::SymmetricDirichlet,
+            max_iterations: 200,
+            tolerance: 1e-9,
+            refresh_every: 1,
+            newton_below: 0.0,
+            excess_tolerance: 0.0,
+            isotropic,
+            prevent_overlaps: false,
+        };
+        let mut uv = start.clone();
+        let outcome = minimize(&mesh.positions, &mesh.triangles, &mut uv, &options).unwrap();
+        let d = distortion(&mesh.positions, &mesh.triangles, &uv, &mesh.triangles);
+        assert_eq!((d.flipped, d.zero_area), (0, 0), "isotropic {isotropic}");
+        let history = &outcome.energy_history;
+        assert!(history.windows(2).all(|w| w[1] <= w[0]), "{history:?}");
+        (*history.last().unwrap(), d.l2)
+    };
+    let (e_coupled, l2_coupled) = run(false);
+    let (e_iso, l2_iso) = run(true);
+    // Same stationary point: energies per area within 1e-6, L² within 1e-5.
+    assert!(
+        ((e_iso - e_coupled) / e_coupled).abs() < 1e-6,
+        "{e_iso} against {e_coupled}"
+    );
+    assert!(
+        (l2_iso - l2_coupled).abs() < 1e-5,
+        "{l2_iso} against {l2_coupled}"
+    );
+    assert!(l2_iso < d0.l2 - 0.01, "{l2_iso} from {}", d0.l2);
 }

@@ -117,15 +117,10 @@ pub fn smallest_nonconstant(
     result
 }
 
-/// Parallelism for the numeric factorization: faer's 2-thread supernodal factorization was
-/// slower than sequential at 300k vertices (2.19 s against 1.67 s) and faster at 1M
-/// (9.3 s against 12.0 s) on this 2-core machine.
+/// Parallelism for the numeric factorization: `options.par`, or by size
+/// (`crate::align::factor::parallelism`).
 fn factor_parallelism(n: usize, options: &EigenOptions) -> Par {
-    match options.par {
-        Some(par) => par,
-        None if n >= 500_000 => Par::rayon(0),
-        None => Par::Seq,
-    }
+    options.par.unwrap_or_else(|| crate::align::factor::parallelism(n))
 }
 
 /// Shift-invert block Lanczos on `shifted` = B + δI (see the module docs).

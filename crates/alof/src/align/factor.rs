@@ -167,6 +167,14 @@ impl Symbolic {
     }
 }
 
+/// Parallelism of a numeric factorization of an n-column matrix: sequential below 500k
+/// columns, all cores from there. faer's 2-thread supernodal factorization of B was slower
+/// than the sequential one at 300k vertices (2.19 s against 1.67 s) and faster at 1M (9.3 s
+/// against 12.0 s) on this 2-core machine.
+pub(crate) fn parallelism(n: usize) -> Par {
+    if n >= 500_000 { Par::rayon(0) } else { Par::Seq }
+}
+
 /// A numeric LLᵀ factor of a symmetric positive definite matrix.
 ///
 /// Solves run sequentially: on this 2-core machine faer's parallel supernodal solve with two

@@ -25,7 +25,7 @@ pub struct EigenOptions {
     /// Seed of the deterministic random start block (default 0x5eed).
     pub seed: u64,
     /// Parallelism of the numeric factorization; `None` (default) picks it by size (see
-    /// `factor_parallelism`: sequential below 500k vertices, all cores above).
+    /// `align::factor::parallelism`: sequential below 500k vertices, all cores above).
     pub par: Option<Par>,
     /// Which solver the pipeline uses (default [`Solver::Auto`]).
     pub solver: Solver,

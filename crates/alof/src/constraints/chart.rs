@@ -3,7 +3,6 @@
 
 use std::sync::OnceLock;
 
-use faer::Par;
 use faer::sparse::SparseColMat;
 
 use crate::Error;
@@ -96,15 +95,5 @@ impl ChartSystem {
         }
         let s = Symbolic::analyze_with(&self.b, FillOrdering::Best(&self.mesh.positions))?;
         Ok(self.symbolic.get_or_init(|| s))
-    }
-}
-
-/// Parallelism of a numeric factorization of an N×N system: sequential below 500k unknowns,
-/// all cores above (the crossover the eigen solver measured on 2 cores).
-pub(crate) fn factor_parallelism(n: usize) -> Par {
-    if n >= 500_000 {
-        Par::rayon(0)
-    } else {
-        Par::Seq
     }
 }

@@ -32,7 +32,7 @@ use rayon::prelude::*;
 use crate::Error;
 use crate::align::factor::{Factor, Symbolic};
 
-use super::chart::factor_parallelism;
+use crate::align::factor::parallelism as factor_parallelism;
 
 /// Constraint rows over x = [u; v] (index j < N is u_j, N + j is v_j), with weights and
 /// right-hand sides linear in parameters.

@@ -28,7 +28,7 @@ use rayon::prelude::*;
 use crate::Error;
 use crate::align::factor::{Factor, Symbolic};
 
-use super::chart::factor_parallelism;
+use crate::align::factor::parallelism as factor_parallelism;
 use crate::align::sparse::diagonal_position;
 
 /// Rows per parallel work unit of the basis product (small enough that 2 cores share a

@@ -140,6 +140,8 @@ pub(crate) fn refine_constrained(
         tolerance: options.tolerance,
         refresh_every: 1,
         newton_below: 1e-2,
+        excess_tolerance: 0.0,
+        isotropic: false,
         prevent_overlaps: prevent,
     };
     let outcome = minimize_with_targets(&scaled, triangles, &mut candidate, &slim, &rows)?;

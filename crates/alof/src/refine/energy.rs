@@ -29,6 +29,17 @@ pub enum Energy {
     Arap,
 }
 
+impl Energy {
+    /// The density's minimum, reached exactly at a rotation (an isometric triangle): 4 for
+    /// the symmetric Dirichlet energy (σ₁² + σ₂² + σ₁⁻² + σ₂⁻² at σ = 1), 0 for ARAP.
+    pub fn isometric_density(self) -> f64 {
+        match self {
+            Energy::SymmetricDirichlet => 4.0,
+            Energy::Arap => 0.0,
+        }
+    }
+}
+
 /// Gradients of the three barycentric coordinate functions of every triangle in its own
 /// isometric frame, and the 3D areas.
 #[derive(Clone, Debug)]

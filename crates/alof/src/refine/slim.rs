@@ -32,28 +32,25 @@
 //! gain less than 0.3% together), where the exact curvature gets further per step; see
 //! [`SlimOptions::newton_below`] for the measurements.
 //!
-//! Tried and not kept: an isotropic proxy, W_f replaced by w_f I with w_f² the mean of SLIM's
-//! two w_i² and the target moved to J − ∂e/∂J / (2 w_f²) so that the fixed point stays a
-//! stationary point of E (with the target R_f it would be one of a weighted ARAP energy). u and
-//! v then share one N×N matrix (factor flops 3.4e7 against 2.8e8 on camelhead, ~10 ms against
-//! ~25 ms per iteration, faer choosing its simplicial factorization there). Alone it needed
-//! more iterations for a slightly worse L² (camelhead 77 iterations, L² 1.39584; face.obj 43,
-//! L² 1.08735, L∞ 4.58); before Newton it was about as fast as SLIM on camelhead and face.obj
-//! but stalled on bifurcation.off's tube-like Tutte start (energy 2.3e4 after 100 iterations
-//! against 29 after 10 for SLIM, L² 105.7), where one scalar per triangle cannot express the
-//! strong anisotropy of the weights. The maximum (L∞ 8.7 on camelhead), geometric mean and
-//! harmonic mean (100 iterations, L² 1.47) of the w_i² were worse than the mean.
+//! The isotropic proxy ([`SlimOptions::isotropic`]): W_f replaced by w_f I with w_f² the mean of
+//! SLIM's two w_i², the target moved to J − ∂e/∂J / (2 w_f²) so that the fixed point stays a
+//! stationary point of E. u and v then share one N×N matrix, about 8× fewer factorization
+//! flops than the coupled 2N×2N system. From the paper's near-isometric map, where the weights
+//! are nearly isotropic, it reaches the same L² in as many iterations and is the one used
+//! there; from a far start (a Tutte map) it needs more iterations and stalls on a tube, where
+//! one scalar per triangle cannot express the anisotropy of the weights (docs/method.md).
 //!
 //! Stops when the relative energy decrease of an iteration falls below `tolerance`, or after
 //! `max_iterations`. Optionally the weights and factor are refreshed only every
 //! `refresh_every` iterations (a lagged Newton proxy; see [`SlimOptions::refresh_every`]).
 
 use faer::Mat;
+use rayon::prelude::*;
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 
 use super::energy::{Energy, Frames, local_step, newton_step, total};
 use crate::Error;
-use crate::align::factor::{Factor, Symbolic};
+use crate::align::factor::{Factor, FillOrdering, Symbolic, parallelism};
 use crate::align::sparse::diagonal_positions;
 use crate::geom::quadratic_roots;
 use crate::metrics::boundary_crossings;
@@ -90,6 +87,18 @@ pub struct SlimOptions {
     /// From the paper's fold-free map it is not used: there it gave face_holes.off L∞
     /// 1.2501 → 1.2520 (L² 1.00399 → 1.00398) and AcrossRiver.stl.gz 1.2139 → 1.2109.
     pub newton_below: f64,
+    /// The global step with an isotropic proxy: W_f replaced by w_f I, w_f² = ½ ‖W_f‖²_F (the
+    /// mean of SLIM's two w_i²), and the target moved to T_f = J_f − ∂e/∂J / (2 w_f²), so that
+    /// the fixed point is still a stationary point of E. u and v then share one N×N matrix
+    /// (about 8× fewer factorization flops than the 2N×2N system). Not with soft rows (which
+    /// couple u and v) and not with Newton steps.
+    pub isotropic: bool,
+    /// Stop also when a refreshed step lowers the energy by less than this fraction of its
+    /// excess over an isometry, E − E_iso (E_iso = [`Energy::isometric_density`] × area);
+    /// 0 = off. The relative test of `tolerance` divides by E itself, which near an isometry
+    /// is mostly the unreachable E_iso: from a near-isometric start (the paper's fold-free
+    /// map) it asks for steps that gain 1e-6 of E, i.e. ~2e-4 of what can still be gained.
+    pub excess_tolerance: f64,
     /// Keep a globally injective start globally injective (no overlaps, no boundary
     /// self-intersection): the free space around the chart is triangulated
     /// ([`super::scaffold`]) and the scaffold's triangles join the energy and the step bound.
@@ -133,9 +142,12 @@ pub struct SlimOutcome {
     pub scaffold_rebuilds: usize,
 }
 
-/// The 2N×2N system's fixed pattern and, for every triangle, where its 6×6 local matrix goes.
+/// The global step's fixed pattern and, for every triangle, where its local matrix goes: the
+/// 2N×2N system over [u; v] (6×6 per triangle), or with `isotropic` the N×N matrix that u and v
+/// share (3×3 per triangle, in the first 9 slots).
 struct System {
     n: usize,
+    isotropic: bool,
     matrix: SparseColMat<u32, f64>,
     /// Per triangle, value slot of local pair (p, q) (p, q over [u_a, u_b, u_c, v_a, v_b, v_c]),
     /// or u32::MAX where that pair lies in the upper triangle.
@@ -153,7 +165,7 @@ fn dofs(t: [u32; 3], n: usize) -> [u32; 6] {
 }
 
 impl System {
-    fn new(n: usize, triangles: &[[u32; 3]]) -> System {
+    fn new(n: usize, triangles: &[[u32; 3]], isotropic: bool) -> System {
         // Vertex adjacency (with self), sorted.
         let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(triangles.len() * 6 + n);
         for t in triangles {
@@ -173,20 +185,25 @@ impl System {
             adj_ptr[i + 1] += adj_ptr[i];
         }
         let adj = |i: usize| pairs[adj_ptr[i]..adj_ptr[i + 1]].iter().map(|p| p.1);
-        // Lower-triangle CSC over [u; v].
+        // Lower-triangle CSC over [u; v] (or over the vertices alone).
         let mut col_ptr = vec![0u32];
         let mut rows = Vec::new();
         for i in 0..n {
             rows.extend(adj(i).filter(|&j| j as usize >= i));
-            rows.extend(adj(i).map(|j| n as u32 + j));
+            if !isotropic {
+                rows.extend(adj(i).map(|j| n as u32 + j));
+            }
             col_ptr.push(rows.len() as u32);
         }
-        for i in 0..n {
-            rows.extend(adj(i).filter(|&j| j as usize >= i).map(|j| n as u32 + j));
-            col_ptr.push(rows.len() as u32);
+        if !isotropic {
+            for i in 0..n {
+                rows.extend(adj(i).filter(|&j| j as usize >= i).map(|j| n as u32 + j));
+                col_ptr.push(rows.len() as u32);
+            }
         }
         let nnz = rows.len();
-        let symbolic = SymbolicSparseColMat::new_checked(2 * n, 2 * n, col_ptr, None, rows);
+        let dim = if isotropic { n } else { 2 * n };
+        let symbolic = SymbolicSparseColMat::new_checked(dim, dim, col_ptr, None, rows);
         let matrix = SparseColMat::new(symbolic, vec![0.0; nnz]);
         let cp = matrix.symbolic().col_ptr();
         let ri = matrix.symbolic().row_idx();
@@ -195,15 +212,16 @@ impl System {
             .map(|&t| {
                 let d = dofs(t, n);
                 let mut s = [u32::MAX; 36];
-                for p in 0..6 {
-                    for q in 0..6 {
+                let k = if isotropic { 3 } else { 6 };
+                for p in 0..k {
+                    for q in 0..k {
                         let (row, col) = (d[p], d[q] as usize);
                         if row as usize >= col {
                             let (b, e) = (cp[col] as usize, cp[col + 1] as usize);
-                            let k = ri[b..e]
+                            let at = ri[b..e]
                                 .binary_search(&row)
                                 .expect("pattern covers the triangle");
-                            s[p * 6 + q] = (b + k) as u32;
+                            s[p * k + q] = (b + at) as u32;
                         }
                     }
                 }
@@ -213,6 +231,7 @@ impl System {
         let diagonal = diagonal_positions(&matrix);
         System {
             n,
+            isotropic,
             matrix,
             slots,
             diagonal,
@@ -236,26 +255,46 @@ impl System {
         if self.weights.len() != triangles.len() {
             self.weights = vec![[[1.0, 0.0], [0.0, 1.0]]; triangles.len()];
         }
-        let vals = self.matrix.val_mut();
         if refresh {
-            vals.iter_mut().for_each(|v| *v = 0.0);
+            self.matrix.val_mut().iter_mut().for_each(|v| *v = 0.0);
         }
         rhs.iter_mut().for_each(|v| *v = 0.0);
-        for (f, t) in triangles.iter().enumerate() {
+        // Without a refresh the shares use the weights of the last one (read here, not written).
+        let stale = (!refresh).then(|| std::mem::take(&mut self.weights));
+        let isotropic = self.isotropic;
+        let local = |f: usize| -> Option<Local> {
             let area = frames.area[f];
             if area == 0.0 {
-                continue;
+                return None;
             }
+            let t = triangles[f];
             let g = &frames.grad[f];
             let j = frames.jacobian(f, t.map(|v| uv[v as usize]));
             let (r, fresh) = local_step(energy, j);
-            if refresh {
-                self.weights[f] = fresh;
+            let w = stale.as_ref().map_or(fresh, |w| w[f]);
+            let mut out = Local {
+                matrix: [0.0; 36],
+                rhs: [0.0; 6],
+                weight: w,
+            };
+            if isotropic {
+                // A_f w_f² ‖J_f(x) − T_f‖², w_f² = ½ ‖W_f‖²_F (the mean of SLIM's w_i²) and
+                // T_f = J_f − ∂e/∂J / (2 w_f²): the fixed point is a stationary point of E.
+                let w2 = 0.5 * (w[0][0] * w[0][0] + w[0][1] * w[0][1] + w[1][0] * w[1][0] + w[1][1] * w[1][1]);
+                let de = gradient(energy, j, r);
+                let target: [[f64; 2]; 2] =
+                    std::array::from_fn(|a| std::array::from_fn(|b| j[a][b] - de[a][b] / (2.0 * w2)));
+                let s = area * w2;
+                for p in 0..3 {
+                    for q in 0..3 {
+                        out.matrix[p * 3 + q] = s * (g[p][0] * g[q][0] + g[p][1] * g[q][1]);
+                    }
+                    for (row, t) in target.iter().enumerate() {
+                        out.rhs[row * 3 + p] = s * (g[p][0] * t[0] + g[p][1] * t[1]);
+                    }
+                }
+                return Some(out);
             }
-            let w = self.weights[f];
-            let d = dofs(*t, self.n);
-            let mut local = [0.0f64; 36];
-            let mut local_rhs = [0.0f64; 6];
             for w_row in &w {
                 for c in 0..2 {
                     // Residual (W (J − R))_{row,c} = Σ_k W_{row,k} (Σ_i x_{k,i} g_{i,c}) − (W R)_{row,c}.
@@ -267,19 +306,30 @@ impl System {
                     }
                     let beta = w_row[0] * r[0][c] + w_row[1] * r[1][c];
                     for p in 0..6 {
-                        local_rhs[p] += area * beta * a[p];
+                        out.rhs[p] += area * beta * a[p];
                         for q in 0..6 {
-                            local[p * 6 + q] += area * a[p] * a[q];
+                            out.matrix[p * 6 + q] += area * a[p] * a[q];
                         }
                     }
                 }
             }
+            Some(out)
+        };
+        let n = self.n;
+        let (slots, weights) = (&self.slots, &mut self.weights);
+        let vals = self.matrix.val_mut();
+        for_each_local(triangles.len(), local, |f, l| {
             if refresh {
-                scatter(vals, &self.slots[f], &local);
+                weights[f] = l.weight;
+                scatter(vals, &slots[f], &l.matrix);
             }
+            let d = dofs(triangles[f], n);
             for p in 0..6 {
-                rhs[d[p] as usize] += local_rhs[p];
+                rhs[d[p] as usize] += l.rhs[p];
             }
+        });
+        if let Some(w) = stale {
+            self.weights = w;
         }
         if refresh {
             self.add_proximal();
@@ -302,14 +352,14 @@ impl System {
         uv: &[[f64; 2]],
         rhs: &mut [f64],
     ) {
-        let vals = self.matrix.val_mut();
-        vals.iter_mut().for_each(|v| *v = 0.0);
+        self.matrix.val_mut().iter_mut().for_each(|v| *v = 0.0);
         rhs.iter_mut().for_each(|v| *v = 0.0);
-        for (f, t) in triangles.iter().enumerate() {
+        let local = |f: usize| -> Option<Local> {
             let area = frames.area[f];
             if area == 0.0 {
-                continue;
+                return None;
             }
+            let t = triangles[f];
             let g = &frames.grad[f];
             let j = frames.jacobian(f, t.map(|v| uv[v as usize]));
             let (grad, eig) = newton_step(j);
@@ -319,7 +369,11 @@ impl System {
                     m[r][0] * g[i][0] + m[r][1] * g[i][1]
                 })
             };
-            let mut local = [0.0f64; 36];
+            let mut out = Local {
+                matrix: [0.0; 36],
+                rhs: [0.0; 6],
+                weight: [[0.0; 2]; 2],
+            };
             for (lambda, e) in &eig {
                 if *lambda == 0.0 {
                     continue;
@@ -328,17 +382,24 @@ impl System {
                 let s = area * lambda;
                 for p in 0..6 {
                     for q in 0..6 {
-                        local[p * 6 + q] += s * a[p] * a[q];
+                        out.matrix[p * 6 + q] += s * a[p] * a[q];
                     }
                 }
             }
-            scatter(vals, &self.slots[f], &local);
-            let d = dofs(*t, self.n);
             let gx = apply(&grad);
+            out.rhs = gx.map(|x| -area * x);
+            Some(out)
+        };
+        let n = self.n;
+        let slots = &self.slots;
+        let vals = self.matrix.val_mut();
+        for_each_local(triangles.len(), local, |f, l| {
+            scatter(vals, &slots[f], &l.matrix);
+            let d = dofs(triangles[f], n);
             for p in 0..6 {
-                rhs[d[p] as usize] -= area * gx[p];
+                rhs[d[p] as usize] += l.rhs[p];
             }
-        }
+        });
         self.add_proximal();
     }
 
@@ -398,6 +459,59 @@ impl System {
     }
 }
 
+/// ∂e/∂J of the energy density at J (R: J's closest rotation): symmetric Dirichlet
+/// 2 (J − J⁻ᵀ J⁻¹ J⁻ᵀ) = U diag(2 (σᵢ − σᵢ⁻³)) Vᵀ, ARAP 2 (J − R).
+fn gradient(energy: Energy, j: [[f64; 2]; 2], r: [[f64; 2]; 2]) -> [[f64; 2]; 2] {
+    match energy {
+        Energy::Arap => std::array::from_fn(|a| std::array::from_fn(|b| 2.0 * (j[a][b] - r[a][b]))),
+        Energy::SymmetricDirichlet => {
+            let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
+            // J⁻ᵀ = cof(J) / det.
+            let it = [[j[1][1] / det, -j[1][0] / det], [-j[0][1] / det, j[0][0] / det]];
+            let mul = |a: [[f64; 2]; 2], b: [[f64; 2]; 2]| -> [[f64; 2]; 2] {
+                std::array::from_fn(|x| std::array::from_fn(|y| a[x][0] * b[0][y] + a[x][1] * b[1][y]))
+            };
+            // J⁻¹ = (J⁻ᵀ)ᵀ.
+            let inv = [[it[0][0], it[1][0]], [it[0][1], it[1][1]]];
+            let m = mul(mul(it, inv), it);
+            std::array::from_fn(|a| std::array::from_fn(|b| 2.0 * (j[a][b] - m[a][b])))
+        }
+    }
+}
+
+/// One triangle's share of the global step, over [u_a, u_b, u_c, v_a, v_b, v_c].
+struct Local {
+    matrix: [f64; 36],
+    rhs: [f64; 6],
+    /// The SLIM weight W_f the share was built with.
+    weight: [[f64; 2]; 2],
+}
+
+/// Triangles per block of [`for_each_local`]: 16k shares are 0.7 MB.
+const LOCAL_BLOCK: usize = 1 << 14;
+
+/// Computes every triangle's share `local(f)` in parallel, a block at a time, and hands them to
+/// `add` in triangle order (so the sums, and the step, do not depend on the threads).
+fn for_each_local(
+    count: usize,
+    local: impl Fn(usize) -> Option<Local> + Sync,
+    mut add: impl FnMut(usize, &Local),
+) {
+    let mut block: Vec<Option<Local>> = Vec::with_capacity(LOCAL_BLOCK.min(count));
+    for start in (0..count).step_by(LOCAL_BLOCK) {
+        let end = (start + LOCAL_BLOCK).min(count);
+        (start..end)
+            .into_par_iter()
+            .map(&local)
+            .collect_into_vec(&mut block);
+        for (k, l) in block.iter().enumerate() {
+            if let Some(l) = l {
+                add(start + k, l);
+            }
+        }
+    }
+}
+
 /// Adds a triangle's local 6×6 matrix into the stored lower triangle (`slots` as in
 /// [`System::slots`]; upper-triangle pairs are skipped).
 fn scatter(vals: &mut [f64], slots: &[u32; 36], local: &[f64; 36]) {
@@ -450,7 +564,7 @@ impl Global {
             // The factor's storage is reused from the previous refresh (same pattern).
             match self.factor.as_mut() {
                 Some(factor) => {
-                    if let Err(e) = factor.refactor(&self.system.matrix, faer::Par::Seq) {
+                    if let Err(e) = factor.refactor(&self.system.matrix, parallelism(self.system.matrix.ncols())) {
                         self.factor = None;
                         return Err(e);
                     }
@@ -459,7 +573,7 @@ impl Global {
                     self.factor = Some(Factor::new(
                         &self.symbolic,
                         &self.system.matrix,
-                        faer::Par::Seq,
+                        parallelism(self.system.matrix.ncols()),
                     )?)
                 }
             }
@@ -469,12 +583,21 @@ impl Global {
             self.age += 1;
         }
         let factor = self.factor.as_ref().filter(|_| !self.stale).expect("factored above");
-        let mut x = Mat::<f64>::from_fn(2 * n, 1, |i, _| rhs[i]);
-        factor.solve_in_place(x.as_mut());
         // SLIM solves for the new map x*, Newton for the step itself.
         let from = if self.newton { 0.0 } else { 1.0 };
-        for v in 0..n {
-            dir[v] = [x[(v, 0)] - from * uv[v][0], x[(n + v, 0)] - from * uv[v][1]];
+        if self.system.isotropic {
+            // u and v: two right-hand sides of the one N×N matrix.
+            let mut x = Mat::<f64>::from_fn(n, 2, |i, c| rhs[c * n + i]);
+            factor.solve_in_place(x.as_mut());
+            for v in 0..n {
+                dir[v] = [x[(v, 0)] - from * uv[v][0], x[(v, 1)] - from * uv[v][1]];
+            }
+        } else {
+            let mut x = Mat::<f64>::from_fn(2 * n, 1, |i, _| rhs[i]);
+            factor.solve_in_place(x.as_mut());
+            for v in 0..n {
+                dir[v] = [x[(v, 0)] - from * uv[v][0], x[(n + v, 0)] - from * uv[v][1]];
+            }
         }
         Ok(refresh)
     }
@@ -565,7 +688,11 @@ pub fn minimize_with_targets(
     let mut combined: Option<(Frames, Vec<[u32; 3]>)> = None;
     let mut global: Option<Global> = None;
     let refresh_every = options.refresh_every.max(1);
-    let newton_allowed = options.energy == Energy::SymmetricDirichlet && options.newton_below > 0.0;
+    // The isotropic step cannot carry the soft rows' u–v coupling; Newton's Hessian is not
+    // isotropic either.
+    let isotropic = options.isotropic && soft.is_empty();
+    let newton_allowed =
+        !isotropic && options.energy == Energy::SymmetricDirichlet && options.newton_below > 0.0;
     let mut newton = false;
     let mut dir: Vec<[f64; 2]> = Vec::new();
     let mut trial: Vec<[f64; 2]> = Vec::new();
@@ -606,8 +733,17 @@ pub fn minimize_with_targets(
             None => (&frames, triangles),
         };
         if global.is_none() {
-            let system = System::new(work.len(), tr);
-            let symbolic = Symbolic::analyze(&system.matrix)?;
+            let system = System::new(work.len(), tr, isotropic);
+            // The fill-reducing ordering: AMD, or from 50k columns the better of AMD and a
+            // nested dissection of the current planar layout (the u and v of a vertex at its
+            // UV point).
+            let points: Vec<[f64; 3]> = (0..system.matrix.ncols())
+                .map(|i| {
+                    let x = work[i % work.len()];
+                    [x[0], x[1], 0.0]
+                })
+                .collect();
+            let symbolic = Symbolic::analyze_with(&system.matrix, FillOrdering::Best(&points))?;
             global = Some(Global {
                 system,
                 symbolic,
@@ -664,6 +800,8 @@ pub fn minimize_with_targets(
         }
         std::mem::swap(&mut work, &mut trial);
         let decrease = (energy - new_energy) / energy;
+        let excess = energy - options.energy.isometric_density() * area;
+        let small_gain = energy - new_energy < options.excess_tolerance * excess;
         iterations += 1;
         history.push(chart_energy(&work[..n]) / area);
         if newton_allowed && refreshed && !newton && decrease < options.newton_below {
@@ -672,7 +810,7 @@ pub fn minimize_with_targets(
             g.expire();
             continue;
         }
-        if decrease < options.tolerance {
+        if decrease < options.tolerance || small_gain {
             // A step with stale weights may just be poor: stop only on a fresh one.
             if refreshed {
                 break;
@@ -713,5 +851,26 @@ mod tests {
         // Moving it up never degenerates.
         let up = vec![[0.0, 0.0], [0.0, 0.0], [0.0, 1.0]];
         assert!(max_injective_step(&[[0, 1, 2]], &uv, &up).is_infinite());
+    }
+
+    #[test]
+    fn gradient_is_the_derivative_of_the_density() {
+        use crate::refine::energy::density;
+        let j = [[1.3, 0.4], [-0.2, 0.8]];
+        for energy in [Energy::SymmetricDirichlet, Energy::Arap] {
+            let (r, _) = local_step(energy, j);
+            let g = gradient(energy, j, r);
+            for a in 0..2 {
+                for b in 0..2 {
+                    let h = 1e-6;
+                    let mut plus = j;
+                    let mut minus = j;
+                    plus[a][b] += h;
+                    minus[a][b] -= h;
+                    let fd = (density(energy, plus) - density(energy, minus)) / (2.0 * h);
+                    assert!((fd - g[a][b]).abs() < 1e-6, "{energy:?} ({a},{b}): {fd} against {}", g[a][b]);
+                }
+            }
+        }
     }
 }

@@ -54,17 +54,24 @@ pub fn outer_loop(positions: &[[f64; 3]], loops: &[Vec<u32>]) -> Option<usize> {
     })
 }
 
-/// Weight of each directed edge of `edges` (sorted, deduplicated, both directions present):
-/// the clamped cotangent weight for a mesh edge, the hub weight for an edge to a virtual vertex
-/// (index ≥ `n`); see the module docs.
+/// Weight of each directed edge of `edges` (sorted, deduplicated, both directions present;
+/// vertex a's edges at `adj_ptr[a]..adj_ptr[a + 1]`): the clamped cotangent weight for a mesh
+/// edge, the hub weight for an edge to a virtual vertex (index ≥ `n`); see the module docs.
 fn edge_weights(
     positions: &[[f64; 3]],
     triangles: &[[u32; 3]],
     edges: &[(u32, u32)],
+    adj_ptr: &[usize],
     n: usize,
 ) -> Vec<f64> {
     let mut weight = vec![0.0; edges.len()];
-    let slot = |a: u32, b: u32| edges.binary_search(&(a, b)).expect("every mesh edge is listed");
+    let slot = |a: u32, b: u32| {
+        let (start, end) = (adj_ptr[a as usize], adj_ptr[a as usize + 1]);
+        start
+            + edges[start..end]
+                .binary_search(&(a, b))
+                .expect("every mesh edge is listed")
+    };
     for t in triangles {
         for k in 0..3 {
             // The corner c opposite edge ab.
@@ -94,6 +101,18 @@ fn edge_weights(
         };
     }
     weight
+}
+
+/// Where each vertex's edges start in `edges` (sorted by first vertex), and the end.
+fn offsets(edges: &[(u32, u32)], n_total: usize) -> Vec<usize> {
+    let mut ptr = vec![0usize; n_total + 1];
+    for &(a, _) in edges {
+        ptr[a as usize + 1] += 1;
+    }
+    for i in 0..n_total {
+        ptr[i + 1] += ptr[i];
+    }
+    ptr
 }
 
 /// Floor of a cotangent weight, relative to the mean |w| (see the module docs).
@@ -138,14 +157,8 @@ pub fn tutte_embedding(
     }
     edges.sort_unstable();
     edges.dedup();
-    let weight = edge_weights(positions, triangles, &edges, n);
-    let mut adj_ptr = vec![0usize; n_total + 1];
-    for &(a, _) in &edges {
-        adj_ptr[a as usize + 1] += 1;
-    }
-    for i in 0..n_total {
-        adj_ptr[i + 1] += adj_ptr[i];
-    }
+    let adj_ptr = offsets(&edges, n_total);
+    let weight = edge_weights(positions, triangles, &edges, &adj_ptr, n);
     // Fixed outer loop on the circle of the same circumference.
     let mut fixed: Vec<Option<[f64; 2]>> = vec![None; n_total];
     let lp = &loops[outer];
@@ -270,7 +283,7 @@ mod tests {
     fn cotangent_weights_have_linear_precision_on_a_flat_delaunay_mesh() {
         let (positions, triangles) = lattice(9);
         let edges = directed_edges(&triangles, &[]);
-        let w = edge_weights(&positions, &triangles, &edges, positions.len());
+        let w = edge_weights(&positions, &triangles, &edges, &offsets(&edges, positions.len()), positions.len());
         let cot60 = 1.0 / 3f64.sqrt();
         let mut interior = 0;
         for v in 0..positions.len() as u32 {
@@ -304,7 +317,7 @@ mod tests {
             }
         }
         let edges = directed_edges(&triangles, &[]);
-        let w = edge_weights(&positions, &triangles, &edges, positions.len());
+        let w = edge_weights(&positions, &triangles, &edges, &offsets(&edges, positions.len()), positions.len());
         let mean = w.iter().sum::<f64>() / w.len() as f64;
         assert!(w.iter().all(|&x| x > 0.0));
         let floored = w.iter().filter(|&&x| (x - CLAMP * w[0].max(mean)).abs() < 0.5 * x).count();
@@ -327,7 +340,7 @@ mod tests {
         // A virtual hub joined to the first row.
         let hubs: Vec<(u32, u32)> = (0..5).map(|c| (c, n as u32)).collect();
         let edges = directed_edges(&triangles, &hubs);
-        let w = edge_weights(&positions, &triangles, &edges, n);
+        let w = edge_weights(&positions, &triangles, &edges, &offsets(&edges, n + 1), n);
         let mesh: Vec<f64> = edges
             .iter()
             .zip(&w)
