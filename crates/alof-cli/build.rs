@@ -1,8 +1,8 @@
-//! Sets `cfg(no_shared_meshes)` when the shared test corpus (`../shared/meshes` beside the
-//! repository) is missing, so that the tests needing it, marked
-//! `#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]`, show as ignored in
-//! cargo's summary instead of passing; with `ALOF_REQUIRE_MESHES=1` (CI) a missing corpus
-//! fails the build instead.
+//! The build script of `alof-cli` and `alof-bench`: sets `cfg(no_shared_meshes)` when the
+//! shared test corpus (`../shared/meshes` beside the repository) is missing, so that the tests
+//! needing it, marked `#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]`, show
+//! as ignored in cargo's summary instead of passing; with `ALOF_REQUIRE_MESHES=1` (CI) a
+//! missing corpus fails the build instead.
 
 use std::path::{Path, PathBuf};
 
@@ -14,7 +14,8 @@ fn main() {
     let meshes = shared.join("meshes");
     println!("cargo:rustc-check-cfg=cfg(no_shared_meshes)");
     println!("cargo:rerun-if-env-changed=ALOF_REQUIRE_MESHES");
-    println!("cargo:rerun-if-changed=build.rs");
+    // The path from either package's root (alof-bench builds with this script too).
+    println!("cargo:rerun-if-changed=../alof-cli/build.rs");
     if meshes.is_dir() {
         println!("cargo:rerun-if-changed={}", meshes.display());
         return;
