@@ -552,6 +552,31 @@ pub fn torus(major: f64, minor: f64, nu: usize, nv: usize) -> TriMesh {
     }
 }
 
+/// The regular octahedron with vertices ±eₓ, ±e_y, ±e_z (6 vertices, 8 triangles, closed,
+/// outward-facing counter-clockwise triangles).
+pub fn octahedron() -> TriMesh {
+    TriMesh {
+        positions: vec![
+            [1.0, 0.0, 0.0],
+            [-1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, -1.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [0.0, 0.0, -1.0],
+        ],
+        triangles: vec![
+            [0, 2, 4],
+            [2, 1, 4],
+            [1, 3, 4],
+            [3, 0, 4],
+            [2, 0, 5],
+            [1, 2, 5],
+            [3, 1, 5],
+            [0, 3, 5],
+        ],
+    }
+}
+
 /// Closed UV sphere of radius `radius`: two poles and `n_rings − 1` rings of `n_around`
 /// vertices (`n_around ≥ 3`, `n_rings ≥ 2`), outward normals.
 ///

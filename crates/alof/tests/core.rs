@@ -183,25 +183,8 @@ fn several_components_are_laid_out_without_overlap() {
 
 #[test]
 fn closed_mesh_is_an_error_naming_the_component_without_cutting() {
-    // Octahedron.
-    let positions = vec![
-        [1.0, 0.0, 0.0],
-        [-1.0, 0.0, 0.0],
-        [0.0, 1.0, 0.0],
-        [0.0, -1.0, 0.0],
-        [0.0, 0.0, 1.0],
-        [0.0, 0.0, -1.0],
-    ];
-    let triangles = vec![
-        [0, 2, 4],
-        [2, 1, 4],
-        [1, 3, 4],
-        [3, 0, 4],
-        [2, 0, 5],
-        [1, 2, 5],
-        [3, 1, 5],
-        [0, 3, 5],
-    ];
+    let octahedron = alof::shapes::octahedron();
+    let (positions, triangles) = (octahedron.positions, octahedron.triangles);
     let raw = RawMesh::from_triangles(positions, &triangles);
     let off = Options::default().with_cut(alof::cut::CutMode::Off);
     let err = parameterize(&raw, &off).unwrap_err();
