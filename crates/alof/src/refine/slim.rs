@@ -15,7 +15,8 @@
 //!    monotonically.
 //!
 //! With `prevent_overlaps`, the free space around the chart is triangulated too (the scaffold
-//! of [`super::scaffold`], rebuilt at every refresh of the global step): its triangles join
+//! of [`super::scaffold`], switched on at the first step that would let the boundary cross
+//! itself, rebuilt when it held a step back and every `SCAFFOLD_MAX_AGE` iterations): its triangles join
 //! the energy (with a small weight), the global step and the step bound, so a step never lets
 //! a boundary vertex cross a boundary edge. From a globally injective start (a Tutte map)
 //! every accepted map is then globally injective too, and the boundary slides along a contact
@@ -40,8 +41,9 @@
 //! there; from a far start (a Tutte map) it needs more iterations and stalls on a tube, where
 //! one scalar per triangle cannot express the anisotropy of the weights (docs/method.md).
 //!
-//! Stops when the relative energy decrease of an iteration falls below `tolerance`, or after
-//! `max_iterations`. Optionally the weights and factor are refreshed only every
+//! Stops when the relative energy decrease of an iteration falls below `tolerance`, or (with
+//! `excess_tolerance`) when it falls below that fraction of the energy's excess over an
+//! isometry, or after `max_iterations`. Optionally the weights and factor are refreshed only every
 //! `refresh_every` iterations (a lagged Newton proxy; see [`SlimOptions::refresh_every`]).
 
 use faer::Mat;
