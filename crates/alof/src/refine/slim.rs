@@ -71,23 +71,14 @@ pub struct SlimOptions {
     /// Stop when (E_k − E_{k+1}) / E_k falls below this (checked on refreshed steps only).
     pub tolerance: f64,
     /// Recompute the weights W_f and refactor every this many iterations; in between, steps
-    /// reuse the factor with fresh rotations (cheap: one solve). 1 = plain SLIM. Measured:
-    /// from a near-optimal start (the paper's fold-free map) 3–4 halves the time (face_holes
-    /// 167 → 83 ms, AcrossRiver 200 → 110 ms, same L²); from a Tutte start it gained nothing
-    /// consistent (camelhead 1.9 → 1.0–2.0 s, face.obj 2.8 → 2.4–3.1 s), so 1 is used there.
+    /// reuse the factor with fresh rotations (cheap: one solve). 1 = plain SLIM. It pays near
+    /// the optimum (the paper's fold-free map), not from a far start (measurements in
+    /// docs/method.md, "The refinement's parameters").
     pub refresh_every: usize,
     /// Switch to projected Newton steps (symmetric Dirichlet only) once a refreshed SLIM step
     /// lowers the energy by less than this fraction; 0 = never (plain SLIM). Newton iterations
-    /// always refactor. Measured from a Tutte start (refine stage ms, iterations, L², L∞, on a
-    /// loaded 2-core machine; plain SLIM → 1e-2):
-    /// camelhead.off 1770 → 800 ms, 58 → 24, L² 1.39507 → 1.39495, L∞ 4.793 → 3.417;
-    /// face.obj 2299 → 1345 ms, 52 → 27, L² 1.08677 → 1.08629, L∞ 3.738 → 3.386;
-    /// hole_capsule.off 11 → 6 iterations, L² 1.11781 → 1.11774, L∞ 1.833 → 1.801;
-    /// bifurcation.off (100 iterations either way) 4566 → 4965 ms, L² 2.5397 → 2.3358,
-    /// L∞ 18.42 → 18.75. 1e-3 needed more iterations (camelhead 30, face.obj 30); switching
-    /// after the first step fewer on camelhead (21) but more on face.obj (29, 1764 ms).
-    /// From the paper's fold-free map it is not used: there it gave face_holes.off L∞
-    /// 1.2501 → 1.2520 (L² 1.00399 → 1.00398) and AcrossRiver.stl.gz 1.2139 → 1.2109.
+    /// always refactor. From a Tutte start 1e-2 about halved the iterations; from the paper's
+    /// fold-free map it is not used (docs/method.md, "The refinement's parameters").
     pub newton_below: f64,
     /// The global step with an isotropic proxy: W_f replaced by w_f I, w_f² = ½ ‖W_f‖²_F (the
     /// mean of SLIM's two w_i²), and the target moved to T_f = J_f − ∂e/∂J / (2 w_f²), so that
