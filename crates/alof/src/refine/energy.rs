@@ -183,6 +183,26 @@ pub fn total(energy: Energy, frames: &Frames, triangles: &[[u32; 3]], uv: &[[f64
     parts.iter().sum()
 }
 
+/// ∂e/∂J of the energy density at J (R: J's closest rotation): symmetric Dirichlet
+/// 2 (J − J⁻ᵀ J⁻¹ J⁻ᵀ) = U diag(2 (σᵢ − σᵢ⁻³)) Vᵀ, ARAP 2 (J − R).
+pub fn density_gradient(energy: Energy, j: [[f64; 2]; 2], r: [[f64; 2]; 2]) -> [[f64; 2]; 2] {
+    match energy {
+        Energy::Arap => std::array::from_fn(|a| std::array::from_fn(|b| 2.0 * (j[a][b] - r[a][b]))),
+        Energy::SymmetricDirichlet => {
+            let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
+            // J⁻ᵀ = cof(J) / det.
+            let it = [[j[1][1] / det, -j[1][0] / det], [-j[0][1] / det, j[0][0] / det]];
+            let mul = |a: [[f64; 2]; 2], b: [[f64; 2]; 2]| -> [[f64; 2]; 2] {
+                std::array::from_fn(|x| std::array::from_fn(|y| a[x][0] * b[0][y] + a[x][1] * b[1][y]))
+            };
+            // J⁻¹ = (J⁻ᵀ)ᵀ.
+            let inv = [[it[0][0], it[1][0]], [it[0][1], it[1][1]]];
+            let m = mul(mul(it, inv), it);
+            std::array::from_fn(|a| std::array::from_fn(|b| 2.0 * (j[a][b] - m[a][b])))
+        }
+    }
+}
+
 /// Signed singular value decomposition of a 2×2 matrix: J = U diag(σ) Vᵀ with U, V rotations
 /// (by angles `u_angle`, `v_angle`), σ₁ ≥ |σ₂|, σ₂ < 0 iff det J < 0.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -415,5 +435,25 @@ mod tests {
         // Compressed: the twist eigenvalue would be negative and is clamped.
         let (_, eig) = newton_step([[0.5, 0.0], [0.0, 0.4]]);
         assert!(eig.iter().all(|(l, _)| *l >= 0.0) && eig[3].0 == 0.0);
+    }
+
+    #[test]
+    fn gradient_is_the_derivative_of_the_density() {
+                let j = [[1.3, 0.4], [-0.2, 0.8]];
+        for energy in [Energy::SymmetricDirichlet, Energy::Arap] {
+            let (r, _) = local_step(energy, j);
+            let g = density_gradient(energy, j, r);
+            for a in 0..2 {
+                for b in 0..2 {
+                    let h = 1e-6;
+                    let mut plus = j;
+                    let mut minus = j;
+                    plus[a][b] += h;
+                    minus[a][b] -= h;
+                    let fd = (density(energy, plus) - density(energy, minus)) / (2.0 * h);
+                    assert!((fd - g[a][b]).abs() < 1e-6, "{energy:?} ({a},{b}): {fd} against {}", g[a][b]);
+                }
+            }
+        }
     }
 }

@@ -50,7 +50,7 @@ use faer::Mat;
 use rayon::prelude::*;
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 
-use super::energy::{Energy, Frames, local_step, newton_step, total};
+use super::energy::{Energy, Frames, density_gradient, local_step, newton_step, total};
 use crate::Error;
 use crate::align::factor::{Factor, FillOrdering, Symbolic, parallelism};
 use crate::align::sparse::diagonal_positions;
@@ -274,7 +274,7 @@ impl System {
                 // A_f w_f² ‖J_f(x) − T_f‖², w_f² = ½ ‖W_f‖²_F (the mean of SLIM's w_i²) and
                 // T_f = J_f − ∂e/∂J / (2 w_f²): the fixed point is a stationary point of E.
                 let w2 = 0.5 * (w[0][0] * w[0][0] + w[0][1] * w[0][1] + w[1][0] * w[1][0] + w[1][1] * w[1][1]);
-                let de = gradient(energy, j, r);
+                let de = density_gradient(energy, j, r);
                 let target: [[f64; 2]; 2] =
                     std::array::from_fn(|a| std::array::from_fn(|b| j[a][b] - de[a][b] / (2.0 * w2)));
                 let s = area * w2;
@@ -452,26 +452,6 @@ impl System {
     }
 }
 
-/// ∂e/∂J of the energy density at J (R: J's closest rotation): symmetric Dirichlet
-/// 2 (J − J⁻ᵀ J⁻¹ J⁻ᵀ) = U diag(2 (σᵢ − σᵢ⁻³)) Vᵀ, ARAP 2 (J − R).
-fn gradient(energy: Energy, j: [[f64; 2]; 2], r: [[f64; 2]; 2]) -> [[f64; 2]; 2] {
-    match energy {
-        Energy::Arap => std::array::from_fn(|a| std::array::from_fn(|b| 2.0 * (j[a][b] - r[a][b]))),
-        Energy::SymmetricDirichlet => {
-            let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
-            // J⁻ᵀ = cof(J) / det.
-            let it = [[j[1][1] / det, -j[1][0] / det], [-j[0][1] / det, j[0][0] / det]];
-            let mul = |a: [[f64; 2]; 2], b: [[f64; 2]; 2]| -> [[f64; 2]; 2] {
-                std::array::from_fn(|x| std::array::from_fn(|y| a[x][0] * b[0][y] + a[x][1] * b[1][y]))
-            };
-            // J⁻¹ = (J⁻ᵀ)ᵀ.
-            let inv = [[it[0][0], it[1][0]], [it[0][1], it[1][1]]];
-            let m = mul(mul(it, inv), it);
-            std::array::from_fn(|a| std::array::from_fn(|b| 2.0 * (j[a][b] - m[a][b])))
-        }
-    }
-}
-
 /// One triangle's share of the global step, over [u_a, u_b, u_c, v_a, v_b, v_c].
 struct Local {
     matrix: [f64; 36],
@@ -554,20 +534,13 @@ impl Global {
         self.system
             .add_soft(soft, uv, &mut rhs, refresh, self.newton);
         if refresh {
-            // The factor's storage is reused from the previous refresh (same pattern).
+            // The factor's storage is reused from the previous refresh (same pattern). A failure
+            // ends the minimisation, so a half-written factor is never solved with.
+            let par = parallelism(self.system.matrix.ncols());
             match self.factor.as_mut() {
-                Some(factor) => {
-                    if let Err(e) = factor.refactor(&self.system.matrix, parallelism(self.system.matrix.ncols())) {
-                        self.factor = None;
-                        return Err(e);
-                    }
-                }
+                Some(factor) => factor.refactor(&self.system.matrix, par)?,
                 None => {
-                    self.factor = Some(Factor::new(
-                        &self.symbolic,
-                        &self.system.matrix,
-                        parallelism(self.system.matrix.ncols()),
-                    )?)
+                    self.factor = Some(Factor::new(&self.symbolic, &self.system.matrix, par)?);
                 }
             }
             self.stale = false;
@@ -846,24 +819,4 @@ mod tests {
         assert!(max_injective_step(&[[0, 1, 2]], &uv, &up).is_infinite());
     }
 
-    #[test]
-    fn gradient_is_the_derivative_of_the_density() {
-        use crate::refine::energy::density;
-        let j = [[1.3, 0.4], [-0.2, 0.8]];
-        for energy in [Energy::SymmetricDirichlet, Energy::Arap] {
-            let (r, _) = local_step(energy, j);
-            let g = gradient(energy, j, r);
-            for a in 0..2 {
-                for b in 0..2 {
-                    let h = 1e-6;
-                    let mut plus = j;
-                    let mut minus = j;
-                    plus[a][b] += h;
-                    minus[a][b] -= h;
-                    let fd = (density(energy, plus) - density(energy, minus)) / (2.0 * h);
-                    assert!((fd - g[a][b]).abs() < 1e-6, "{energy:?} ({a},{b}): {fd} against {}", g[a][b]);
-                }
-            }
-        }
-    }
 }

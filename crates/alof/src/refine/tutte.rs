@@ -17,12 +17,9 @@
 //! cotangent weights w_ij = ½ (cot α_ij + cot β_ij) (α, β the 3D angles opposite edge ij),
 //! clamped from below to 1% of their mean |w| so that every weight is positive; the virtual
 //! fans' edges get 1% of that mean, so that a hole keeps close to the natural (free) boundary of
-//! the harmonic map instead of being pulled shut. Against uniform weights (w = 1, hub edges 1)
-//! the refinement that follows needed fewer iterations on the shared meshes (camelhead.off 24 →
-//! 14, face.obj 27 → 11, bifurcation.off 94 → 57, human_neutral.obj's largest chart 31 → 26, to
-//! the same L² within 0.01% or lower: human_neutral.obj 1.0690 → 1.0594) but more on
-//! bun_zipper.ply (28 → 34, L² 1.1387 → 1.1377); 10% for the hubs gave bifurcation.off 73, 0.1%
-//! gave 66.
+//! the harmonic map instead of being pulled shut. Against uniform weights the refinement that
+//! follows needs fewer iterations on most shared meshes (docs/method.md, "The fold-free
+//! refinement", has the measurements).
 //!
 //! The linear system (the weighted graph Laplacian restricted to the free vertices) is
 //! symmetric positive definite and solved by one sparse Cholesky factorization with two
