@@ -73,54 +73,57 @@
 //! Zhonggui Chen, Ligang Liu, Zhengyue Zhang, Guojin Wang. *Surface Parameterization via
 //! Aligning Optimal Local Flattening.* ACM Symposium on Solid and Physical Modeling, 2007.
 
-/// Declares a stage module: public with the `stages` feature, crate-private without it.
-macro_rules! stage {
-    ($(#[$meta:meta])* $name:ident) => {
-        $(#[$meta])*
-        #[cfg(feature = "stages")]
-        pub mod $name;
-        $(#[$meta])*
-        #[cfg(not(feature = "stages"))]
-        #[allow(dead_code, unused_imports)]
-        pub(crate) mod $name;
-    };
-}
-pub(crate) use stage;
+// The stage modules: public with the `stages` feature, crate-private without it. Written out
+// (not by a macro) so that `cargo fmt` sees them.
 
-stage! {
-    /// Global alignment (§3.3): B, its storage forms and its spectrum.
-    align
-}
-stage! {
-    /// Seams: cutting handles, closed components and collapsing regions open.
-    cut
-}
-stage! {
-    /// Optimal local flattening of a 1-ring (§3.2).
-    flatten
-}
-stage! {
-    /// Packing charts and fitting them into the unit square.
-    layout
-}
-stage! {
-    /// Meshes: cleaning, components, topology.
-    mesh
-}
-stage! {
-    /// The whole job: raw mesh in, UVs and a report out.
-    pipeline
-}
-stage! {
-    /// The fold-free refinement (beyond the paper).
-    refine
-}
+/// Global alignment (§3.3): B, its storage forms and its spectrum.
+#[cfg(feature = "stages")]
+pub mod align;
+#[cfg(not(feature = "stages"))]
+#[allow(dead_code, unused_imports)]
+pub(crate) mod align;
 pub mod constraints;
+/// Seams: cutting handles, closed components and collapsing regions open.
+#[cfg(feature = "stages")]
+pub mod cut;
+#[cfg(not(feature = "stages"))]
+#[allow(dead_code, unused_imports)]
+pub(crate) mod cut;
 mod dsu;
 pub mod error;
+/// Optimal local flattening of a 1-ring (§3.2).
+#[cfg(feature = "stages")]
+pub mod flatten;
+#[cfg(not(feature = "stages"))]
+#[allow(dead_code, unused_imports)]
+pub(crate) mod flatten;
 pub mod geom;
 mod grid;
+/// Packing charts and fitting them into the unit square.
+#[cfg(feature = "stages")]
+pub mod layout;
+#[cfg(not(feature = "stages"))]
+#[allow(dead_code, unused_imports)]
+pub(crate) mod layout;
+/// Meshes: cleaning, components, topology.
+#[cfg(feature = "stages")]
+pub mod mesh;
+#[cfg(not(feature = "stages"))]
+#[allow(dead_code, unused_imports)]
+pub(crate) mod mesh;
 pub mod metrics;
+/// The whole job: raw mesh in, UVs and a report out.
+#[cfg(feature = "stages")]
+pub mod pipeline;
+#[cfg(not(feature = "stages"))]
+#[allow(dead_code, unused_imports)]
+pub(crate) mod pipeline;
+/// The fold-free refinement (beyond the paper).
+#[cfg(feature = "stages")]
+pub mod refine;
+#[cfg(not(feature = "stages"))]
+#[allow(dead_code, unused_imports)]
+pub(crate) mod refine;
 mod rng;
 #[cfg(feature = "shapes")]
 pub mod shapes;

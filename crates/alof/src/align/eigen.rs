@@ -30,11 +30,12 @@ use faer::{Mat, Par, Side};
 
 use crate::Error;
 use crate::align::factor::{Factor, FillOrdering, Symbolic};
-use crate::align::sparse::{diagonal_positions, mean_diagonal, symmetric_matvec, symmetric_to_dense};
+use crate::align::sparse::{
+    diagonal_positions, mean_diagonal, symmetric_matvec, symmetric_to_dense,
+};
 use crate::align::spectrum::{EigenMethod, EigenOptions, Spectrum};
 use crate::geom::dot;
 use crate::rng::SplitMix64;
-
 
 /// Removes the mean of every column (projection onto 𝟏⊥).
 fn deflate_constant(w: &mut Mat<f64>) {
@@ -120,7 +121,9 @@ pub fn smallest_nonconstant(
 /// Parallelism for the numeric factorization: `options.par`, or by size
 /// (`crate::align::factor::parallelism`).
 fn factor_parallelism(n: usize, options: &EigenOptions) -> Par {
-    options.par.unwrap_or_else(|| crate::align::factor::parallelism(n))
+    options
+        .par
+        .unwrap_or_else(|| crate::align::factor::parallelism(n))
 }
 
 /// Shift-invert block Lanczos on `shifted` = B + δI (see the module docs).

@@ -172,7 +172,11 @@ impl Symbolic {
 /// than the sequential one at 300k vertices (2.19 s against 1.67 s) and faster at 1M (9.3 s
 /// against 12.0 s) on this 2-core machine.
 pub(crate) fn parallelism(n: usize) -> Par {
-    if n >= 500_000 { Par::rayon(0) } else { Par::Seq }
+    if n >= 500_000 {
+        Par::rayon(0)
+    } else {
+        Par::Seq
+    }
 }
 
 /// A numeric LLᵀ factor of a symmetric positive definite matrix.

@@ -283,8 +283,8 @@ mod tests {
     use super::*;
     use crate::align::assemble::assemble;
     use crate::align::factor::{BEST_OF_BOTH_FROM, Factor, FillOrdering, OrderingKind, Symbolic};
-    use crate::align::sparse::{diagonal_positions, mean_diagonal, symmetric_matvec};
     use crate::align::patch::Patches;
+    use crate::align::sparse::{diagonal_positions, mean_diagonal, symmetric_matvec};
     use crate::mesh::{Topology, TriMesh};
     use crate::shapes::{bumpy_disk_with_holes, grid, spherical_cap};
     use faer::{Mat, Par};

@@ -117,18 +117,22 @@
 mod chart;
 mod error;
 mod file;
+/// The coupled 2N system of lines and pins (§5) and its basis solutions.
+#[cfg(feature = "stages")]
+pub mod linear;
+#[cfg(not(feature = "stages"))]
+#[allow(dead_code, unused_imports)]
+pub(crate) mod linear;
+/// The decoupled N×N system of point constraints (Eq. 10) and its basis solutions.
+#[cfg(feature = "stages")]
+pub mod point;
+#[cfg(not(feature = "stages"))]
+#[allow(dead_code, unused_imports)]
+pub(crate) mod point;
 mod prepared;
 mod refine;
 mod spec;
 mod warning;
-crate::stage! {
-    /// The coupled 2N system of lines and pins (§5) and its basis solutions.
-    linear
-}
-crate::stage! {
-    /// The decoupled N×N system of point constraints (Eq. 10) and its basis solutions.
-    point
-}
 
 pub use error::ConstraintError;
 pub use file::{ConstraintFile, FILE_VERSION, parse_constraints, write_constraints};

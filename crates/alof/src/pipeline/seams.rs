@@ -224,7 +224,15 @@ fn flatten_piece(
         let loops = Topology::build(mesh)?.boundary_loops().to_vec();
         let piece_graph = EdgeGraph::new(mesh);
         let mut seam = vec![false; piece_graph.n_edges()];
-        if outer_seam(&piece_graph, &mesh.positions, &loops, Some(&target), &mut seam).is_none() {
+        if outer_seam(
+            &piece_graph,
+            &mesh.positions,
+            &loops,
+            Some(&target),
+            &mut seam,
+        )
+        .is_none()
+        {
             break;
         }
         let (seamed, vertices) = cut_piece(mesh, &piece.vertices, &piece_graph, &seam);
@@ -278,7 +286,11 @@ fn cut_piece(
     seam: &[bool],
 ) -> (TriMesh, Vec<u32>) {
     let seamed = cut_along(mesh, piece_graph, seam);
-    let origin = seamed.origin.iter().map(|&v| vertices[v as usize]).collect();
+    let origin = seamed
+        .origin
+        .iter()
+        .map(|&v| vertices[v as usize])
+        .collect();
     (seamed.mesh, origin)
 }
 

@@ -191,9 +191,14 @@ pub fn density_gradient(energy: Energy, j: [[f64; 2]; 2], r: [[f64; 2]; 2]) -> [
         Energy::SymmetricDirichlet => {
             let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
             // J⁻ᵀ = cof(J) / det.
-            let it = [[j[1][1] / det, -j[1][0] / det], [-j[0][1] / det, j[0][0] / det]];
+            let it = [
+                [j[1][1] / det, -j[1][0] / det],
+                [-j[0][1] / det, j[0][0] / det],
+            ];
             let mul = |a: [[f64; 2]; 2], b: [[f64; 2]; 2]| -> [[f64; 2]; 2] {
-                std::array::from_fn(|x| std::array::from_fn(|y| a[x][0] * b[0][y] + a[x][1] * b[1][y]))
+                std::array::from_fn(|x| {
+                    std::array::from_fn(|y| a[x][0] * b[0][y] + a[x][1] * b[1][y])
+                })
             };
             // J⁻¹ = (J⁻ᵀ)ᵀ.
             let inv = [[it[0][0], it[1][0]], [it[0][1], it[1][1]]];
@@ -439,7 +444,7 @@ mod tests {
 
     #[test]
     fn gradient_is_the_derivative_of_the_density() {
-                let j = [[1.3, 0.4], [-0.2, 0.8]];
+        let j = [[1.3, 0.4], [-0.2, 0.8]];
         for energy in [Energy::SymmetricDirichlet, Energy::Arap] {
             let (r, _) = local_step(energy, j);
             let g = density_gradient(energy, j, r);
@@ -451,7 +456,11 @@ mod tests {
                     plus[a][b] += h;
                     minus[a][b] -= h;
                     let fd = (density(energy, plus) - density(energy, minus)) / (2.0 * h);
-                    assert!((fd - g[a][b]).abs() < 1e-6, "{energy:?} ({a},{b}): {fd} against {}", g[a][b]);
+                    assert!(
+                        (fd - g[a][b]).abs() < 1e-6,
+                        "{energy:?} ({a},{b}): {fd} against {}",
+                        g[a][b]
+                    );
                 }
             }
         }

@@ -212,7 +212,8 @@ fn refine_into(
         // L∞ is no veto: the refined map may raise the worst triangle's stretch while the
         // whole map gets closer to an isometry.
         let frames = energy::Frames::new(positions, triangles);
-        let sd = |uv: &[[f64; 2]]| energy::total(Energy::SymmetricDirichlet, &frames, triangles, uv);
+        let sd =
+            |uv: &[[f64; 2]]| energy::total(Energy::SymmetricDirichlet, &frames, triangles, uv);
         let lower = sd(&candidate) <= sd(uv) * (1.0 + 1e-12);
         report.path = match options.mode {
             RefineMode::Always => RefinePath::RefinedFromPaper,

@@ -154,7 +154,13 @@ impl Scaffold {
         // (the triangulation's limits are absolute: coordinates of 1e-30 would underflow).
         let inv = 2f64.powi(-(half.log2().floor() as i32));
         let grid = if rounded { 2f64.powi(36) } else { 1.0 };
-        let round = |x: f64| if rounded { (x * grid).round() / grid } else { x };
+        let round = |x: f64| {
+            if rounded {
+                (x * grid).round() / grid
+            } else {
+                x
+            }
+        };
         let to_local = |p: [f64; 2]| {
             Point2::new(
                 round((p[0] - centre[0]) * inv),
@@ -163,7 +169,8 @@ impl Scaffold {
         };
         let from_local = |p: Point2<f64>| [centre[0] + p.x / inv, centre[1] + p.y / inv];
         let frame_points = frame(centre, half);
-        let mut points: Vec<Point2<f64>> = vertices.iter().map(|&v| to_local(uv[v as usize])).collect();
+        let mut points: Vec<Point2<f64>> =
+            vertices.iter().map(|&v| to_local(uv[v as usize])).collect();
         points.extend(frame_points.iter().map(|&p| to_local(p)));
         let n_points = points.len();
         let mut constraints: Vec<[usize; 2]> = edges
@@ -328,7 +335,8 @@ mod tests {
     }
 
     fn signed_area(p: [[f64; 2]; 3]) -> f64 {
-        0.5 * ((p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]))
+        0.5 * ((p[1][0] - p[0][0]) * (p[2][1] - p[0][1])
+            - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]))
     }
 
     #[test]
@@ -344,13 +352,19 @@ mod tests {
                 s.extra[v as usize - uv.len()]
             }
         };
-        let chart_area: f64 = tris.iter().map(|t| signed_area(t.map(|v| uv[v as usize]))).sum();
+        let chart_area: f64 = tris
+            .iter()
+            .map(|t| signed_area(t.map(|v| uv[v as usize])))
+            .sum();
         let scaffold_area: f64 = s.triangles.iter().map(|t| signed_area(t.map(pos))).sum();
         assert!(s.triangles.iter().all(|t| signed_area(t.map(pos)) > 0.0));
         // Frame: half side 3 · 2 = 6, area 144; the chart covers 12 of it, the hole (4) and
         // the outside are scaffold.
         assert!((chart_area - 12.0).abs() < 1e-12);
-        assert!((chart_area + scaffold_area - 144.0).abs() < 1e-9, "{scaffold_area}");
+        assert!(
+            (chart_area + scaffold_area - 144.0).abs() < 1e-9,
+            "{scaffold_area}"
+        );
         // Weights: 1% of the chart's energy shared out.
         let w: f64 = s.frames.area.iter().sum();
         assert!((w - 0.01).abs() < 1e-12);

@@ -47,8 +47,8 @@
 //! `refresh_every` iterations (a lagged Newton proxy; see [`SlimOptions::refresh_every`]).
 
 use faer::Mat;
-use rayon::prelude::*;
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
+use rayon::prelude::*;
 
 use super::energy::{Energy, Frames, density_gradient, local_step, newton_step, total};
 use crate::Error;
@@ -273,10 +273,15 @@ impl System {
             if isotropic {
                 // A_f w_f² ‖J_f(x) − T_f‖², w_f² = ½ ‖W_f‖²_F (the mean of SLIM's w_i²) and
                 // T_f = J_f − ∂e/∂J / (2 w_f²): the fixed point is a stationary point of E.
-                let w2 = 0.5 * (w[0][0] * w[0][0] + w[0][1] * w[0][1] + w[1][0] * w[1][0] + w[1][1] * w[1][1]);
+                let w2 = 0.5
+                    * (w[0][0] * w[0][0]
+                        + w[0][1] * w[0][1]
+                        + w[1][0] * w[1][0]
+                        + w[1][1] * w[1][1]);
                 let de = density_gradient(energy, j, r);
-                let target: [[f64; 2]; 2] =
-                    std::array::from_fn(|a| std::array::from_fn(|b| j[a][b] - de[a][b] / (2.0 * w2)));
+                let target: [[f64; 2]; 2] = std::array::from_fn(|a| {
+                    std::array::from_fn(|b| j[a][b] - de[a][b] / (2.0 * w2))
+                });
                 let s = area * w2;
                 for p in 0..3 {
                     for q in 0..3 {
@@ -422,7 +427,11 @@ impl System {
         for r in soft {
             let v = r.vertex as usize;
             if matrix {
-                let slots = [self.slot(v, v), self.slot(n + v, v), self.slot(n + v, n + v)];
+                let slots = [
+                    self.slot(v, v),
+                    self.slot(n + v, v),
+                    self.slot(n + v, n + v),
+                ];
                 let vals = self.matrix.val_mut();
                 vals[slots[0]] += s * r.w * r.a[0] * r.a[0];
                 vals[slots[1]] += s * r.w * r.a[0] * r.a[1];
@@ -548,7 +557,11 @@ impl Global {
         } else {
             self.age += 1;
         }
-        let factor = self.factor.as_ref().filter(|_| !self.stale).expect("factored above");
+        let factor = self
+            .factor
+            .as_ref()
+            .filter(|_| !self.stale)
+            .expect("factored above");
         // SLIM solves for the new map x*, Newton for the step itself.
         let from = if self.newton { 0.0 } else { 1.0 };
         if self.system.isotropic {
@@ -678,8 +691,8 @@ pub fn minimize_with_targets(
             && (combined.is_none() || scaffold_blocked || scaffold_age >= SCAFFOLD_MAX_AGE);
         if let Some(edges) = boundary.as_ref().filter(|_| rebuild) {
             let e_chart = chart_energy(&work[..n]);
-            let scaffold = super::scaffold::Scaffold::build(&work[..n], edges, e_chart)
-                .map_err(|e| {
+            let scaffold =
+                super::scaffold::Scaffold::build(&work[..n], edges, e_chart).map_err(|e| {
                     Error::Numerical(format!(
                         "the map is not globally injective, no scaffold fits around it ({e:?})"
                     ))
@@ -818,5 +831,4 @@ mod tests {
         let up = vec![[0.0, 0.0], [0.0, 0.0], [0.0, 1.0]];
         assert!(max_injective_step(&[[0, 1, 2]], &uv, &up).is_infinite());
     }
-
 }

@@ -74,7 +74,10 @@ fn edge_weights(
             // The corner c opposite edge ab.
             let (a, b, c) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
             let pc = positions[c as usize];
-            let (u, v) = (sub3(positions[a as usize], pc), sub3(positions[b as usize], pc));
+            let (u, v) = (
+                sub3(positions[a as usize], pc),
+                sub3(positions[b as usize], pc),
+            );
             let sine = norm3(cross3(u, v));
             let cot = if sine > 0.0 { dot3(u, v) / sine } else { 0.0 };
             if cot.is_finite() {
@@ -89,7 +92,11 @@ fn edge_weights(
         .zip(&weight)
         .filter(|(e, _)| mesh(e))
         .fold((0.0, 0usize), |(s, c), (_, w)| (s + w.abs(), c + 1));
-    let mean = if count > 0 && sum > 0.0 { sum / count as f64 } else { 1.0 };
+    let mean = if count > 0 && sum > 0.0 {
+        sum / count as f64
+    } else {
+        1.0
+    };
     for (e, w) in edges.iter().zip(weight.iter_mut()) {
         *w = if mesh(e) {
             w.max(CLAMP * mean)
@@ -263,7 +270,9 @@ mod tests {
     fn directed_edges(triangles: &[[u32; 3]], hubs: &[(u32, u32)]) -> Vec<(u32, u32)> {
         let mut edges: Vec<(u32, u32)> = triangles
             .iter()
-            .flat_map(|t| (0..3).flat_map(move |k| [(t[k], t[(k + 1) % 3]), (t[(k + 1) % 3], t[k])]))
+            .flat_map(|t| {
+                (0..3).flat_map(move |k| [(t[k], t[(k + 1) % 3]), (t[(k + 1) % 3], t[k])])
+            })
             .chain(hubs.iter().flat_map(|&(a, b)| [(a, b), (b, a)]))
             .collect();
         edges.sort_unstable();
@@ -280,7 +289,13 @@ mod tests {
     fn cotangent_weights_have_linear_precision_on_a_flat_delaunay_mesh() {
         let (positions, triangles) = lattice(9);
         let edges = directed_edges(&triangles, &[]);
-        let w = edge_weights(&positions, &triangles, &edges, &offsets(&edges, positions.len()), positions.len());
+        let w = edge_weights(
+            &positions,
+            &triangles,
+            &edges,
+            &offsets(&edges, positions.len()),
+            positions.len(),
+        );
         let cot60 = 1.0 / 3f64.sqrt();
         let mut interior = 0;
         for v in 0..positions.len() as u32 {
@@ -314,10 +329,19 @@ mod tests {
             }
         }
         let edges = directed_edges(&triangles, &[]);
-        let w = edge_weights(&positions, &triangles, &edges, &offsets(&edges, positions.len()), positions.len());
+        let w = edge_weights(
+            &positions,
+            &triangles,
+            &edges,
+            &offsets(&edges, positions.len()),
+            positions.len(),
+        );
         let mean = w.iter().sum::<f64>() / w.len() as f64;
         assert!(w.iter().all(|&x| x > 0.0));
-        let floored = w.iter().filter(|&&x| (x - CLAMP * w[0].max(mean)).abs() < 0.5 * x).count();
+        let floored = w
+            .iter()
+            .filter(|&&x| (x - CLAMP * w[0].max(mean)).abs() < 0.5 * x)
+            .count();
         assert!(floored > 0, "no weight was floored: {w:?}");
         // The boundary loop of the lattice, counter-clockwise.
         let k = 9u32;
@@ -327,7 +351,11 @@ mod tests {
         lp.extend((1..k - 1).rev().map(|r| r * k));
         let uv = tutte_embedding(&positions, &triangles, &[lp]).unwrap();
         let areas: Vec<f64> = triangles.iter().map(|t| signed_area(&uv, t)).collect();
-        assert!(areas.iter().all(|&a| a > 0.0), "{:?}", areas.iter().copied().fold(f64::INFINITY, f64::min));
+        assert!(
+            areas.iter().all(|&a| a > 0.0),
+            "{:?}",
+            areas.iter().copied().fold(f64::INFINITY, f64::min)
+        );
     }
 
     #[test]

@@ -23,7 +23,6 @@ pub(crate) fn ordered_sum(partial: &[Vec<f64>], m: usize) -> Vec<f64> {
     total
 }
 
-
 /// `m` vectors of length `n`, row-major: entry (i, c) at `data[i * m + c]`.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct Block {
@@ -118,7 +117,6 @@ impl Block {
 }
 
 impl Csr {
-
     /// Y = A X for a block X (at most [`MAX_BLOCK`] columns).
     pub(crate) fn apply(&self, x: &Block) -> Block {
         let mut y = Block::zeros(x.n, x.m);
@@ -195,8 +193,8 @@ pub(crate) const MAX_BLOCK: usize = 4;
 mod tests {
     use super::*;
     use crate::align::assemble::assemble;
-    use crate::align::sparse::symmetric_matvec;
     use crate::align::patch::Patches;
+    use crate::align::sparse::symmetric_matvec;
     use crate::mesh::Topology;
     use crate::shapes::spherical_cap;
 

@@ -55,7 +55,6 @@ use coarsen::{Graph, coarsen};
 use csr::Block;
 use vcycle::{Level, VCycle, multiply};
 
-
 /// The eigenvectors of the 2nd and 3rd smallest eigenvalues of B (both triangles, as
 /// [`crate::align::assemble::assemble_full`] returns it) by the multilevel solve (module docs).
 /// `points` and `topo` are the chart's; `start` optionally gives start vectors on the

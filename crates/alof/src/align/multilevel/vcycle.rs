@@ -20,9 +20,9 @@ use rayon::prelude::*;
 
 use crate::Error;
 use crate::align::factor::{Factor, FillOrdering, Symbolic};
-use crate::align::sparse::{Csr, diagonal_positions, mean_diagonal};
 use crate::align::multilevel::coarsen::{Interpolation, Sparse};
 use crate::align::multilevel::csr::{Block, MAX_BLOCK, ROW_CHUNK};
+use crate::align::sparse::{Csr, diagonal_positions, mean_diagonal};
 
 /// One smoothed level (the finest borrows the caller's matrix).
 pub(crate) struct Level<'a> {
