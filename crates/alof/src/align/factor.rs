@@ -11,8 +11,10 @@ use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::perm::PermRef;
 use faer::sparse::SparseColMat;
+use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::linalg::cholesky::{
-    LltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering, factorize_symbolic_cholesky,
+    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
+    factorize_symbolic_cholesky,
 };
 use faer::{Conj, MatMut, Par, Side};
 
@@ -123,7 +125,15 @@ impl Symbolic {
         ord: SymmetricOrdering<'_, u32>,
         kind: OrderingKind,
     ) -> Result<Symbolic, Error> {
-        let inner = factorize_symbolic_cholesky(a.symbolic(), Side::Lower, ord, Default::default())
+        // Always supernodal: faer's default takes the simplicial factorization below 40 flops
+        // per factor value, and on the refinement's systems of 42400-IDGH.stl (a genus-10
+        // chart with its scaffold) that was 1.6× slower (refine 2.20 s against 1.34 s); on the
+        // other shared meshes and on 1k–10k-vertex disks the two were within noise.
+        let params = CholeskySymbolicParams {
+            supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
+            ..Default::default()
+        };
+        let inner = factorize_symbolic_cholesky(a.symbolic(), Side::Lower, ord, params)
             .map_err(|e| Error::Numerical(format!("symbolic Cholesky analysis failed: {e:?}")))?;
         Ok(Symbolic {
             inner: Arc::new(inner),
