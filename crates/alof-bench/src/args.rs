@@ -67,6 +67,10 @@ pub struct BenchCaseArgs {
     /// One run only.
     #[arg(long)]
     pub once: bool,
+    /// Also write the case's mesh (subdivided, if the SPEC says so) to this OFF file, so that
+    /// `alof flatten` can be run on exactly what was benchmarked.
+    #[arg(long, value_name = "OUT.off")]
+    pub write_mesh: Option<std::path::PathBuf>,
     /// Eigen solver.
     #[arg(long, value_enum, default_value_t = SolverArg::Auto)]
     pub solver: SolverArg,

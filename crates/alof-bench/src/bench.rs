@@ -255,12 +255,36 @@ fn load(spec: &Spec, clean: &CleanOptions) -> Result<(String, RawMesh)> {
     }
 }
 
+/// Writes `raw` as an ASCII OFF file (atomically), positions to 17 significant digits so that
+/// the file reads back as the same mesh.
+fn write_off(path: &Path, raw: &RawMesh) -> Result<()> {
+    alof::io::write_atomic(path, |w| {
+        writeln!(w, "OFF\n{} {} 0", raw.positions.len(), raw.n_faces())?;
+        for p in &raw.positions {
+            writeln!(w, "{:e} {:e} {:e}", p[0], p[1], p[2])?;
+        }
+        for f in 0..raw.n_faces() {
+            let face = raw.face(f);
+            write!(w, "{}", face.len())?;
+            for v in face {
+                write!(w, " {v}")?;
+            }
+            writeln!(w)?;
+        }
+        Ok(())
+    })?;
+    Ok(())
+}
+
 /// `alof-bench bench-case SPEC` (child): prints one JSON line.
 pub fn run_case(args: &BenchCaseArgs) -> Result<()> {
     let spec = Spec::parse(&args.spec)?;
     let mut options = Options::default();
     options.eigen.solver = args.solver.solver();
     let (name, raw) = load(&spec, &options.clean)?;
+    if let Some(path) = &args.write_mesh {
+        write_off(path, &raw)?;
+    }
     // The first result is kept for its figures (the pipeline is deterministic); later runs only
     // for their timings, so that the peak memory is that of one run.
     let mut first = None;
@@ -652,6 +676,24 @@ fn fmt_ms(v: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_written_mesh_reads_back_as_the_same_mesh() {
+        let mesh = bumpy_disk_with_holes(500, 0, 3);
+        let raw = RawMesh::from_triangles(mesh.positions, &mesh.triangles);
+        let dir = std::env::temp_dir().join(format!("alof-bench-off-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("disk.off");
+        write_off(&path, &raw).unwrap();
+        let back = alof::io::read_path(&path).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        // Bit for bit: `{:e}` prints the shortest form that parses back to the same f64.
+        assert_eq!(back.positions, raw.positions);
+        assert_eq!(back.n_faces(), raw.n_faces());
+        for f in 0..raw.n_faces() {
+            assert_eq!(back.face(f), raw.face(f), "face {f}");
+        }
+    }
 
     #[test]
     fn specs_parse_and_print_back() {
