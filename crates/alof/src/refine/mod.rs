@@ -340,10 +340,11 @@ fn minimize_and_score(
         // SLIM then projected Newton from our own far starts; see `SlimOptions::newton_below`.
         newton_below: if from_paper { 0.0 } else { 1e-2 },
         // From the paper's near-isometric map the relative test above asks for steps that gain
-        // ~2e-4 of what is left to gain; stop once a step gains less than 0.3% of it. From
-        // our own far starts this stop came too early (L² up to 0.25%, L∞ up to 46%), so it
-        // is not used there. Measurements in docs/method.md.
-        excess_tolerance: if from_paper { 3e-3 } else { 0.0 },
+        // ~2e-4 of what is left to gain; stop once a step gains less than 1% of it, which keeps
+        // L² within 0.07% of the full refinement's on the shared meshes and the 266k-vertex
+        // scan. From our own far starts this stop came too early (L² up to 0.25%, L∞ up to
+        // 46%), so it is not used there. Measurements in docs/method.md.
+        excess_tolerance: if from_paper { 1e-2 } else { 0.0 },
         // From the paper's map the weights are nearly isotropic (σ ≈ 1): the isotropic step
         // takes as many iterations to the same L² at 8× fewer factorization flops. From our far
         // starts it needed more iterations and stalled on a tube (see `slim`).
