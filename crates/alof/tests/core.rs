@@ -201,3 +201,22 @@ fn closed_mesh_is_an_error_naming_the_component_without_cutting() {
     );
     assert!(err.to_string().contains("cut it open first"));
 }
+
+/// A small mesh runs on a one-thread pool of its own, a caller on a rayon worker keeps its
+/// pool: the same map either way, bit for bit (every parallel sum is added in a fixed order).
+#[test]
+fn small_meshes_give_the_same_map_on_one_thread_and_on_two() {
+    // 1,536 triangles (below the one-thread size), curved enough to be refined.
+    let mesh = spherical_cap(1.0, 1.4, 16);
+    let raw = RawMesh::from_triangles(mesh.positions.clone(), &mesh.triangles);
+    let here = parameterize(&raw, &Options::default()).unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let there = pool.install(|| parameterize(&raw, &Options::default()).unwrap());
+    let refine = here.charts[0].refine.as_ref().expect("refinement ran");
+    assert!(refine.iterations >= 2, "{refine:?}");
+    assert_eq!(here.uv, there.uv);
+    assert_eq!(here.distortion, there.distortion);
+}

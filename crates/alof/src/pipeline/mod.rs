@@ -299,6 +299,34 @@ pub(crate) fn map_figures(
 
 /// Runs the whole pipeline on a raw mesh.
 pub fn parameterize(raw: &RawMesh, options: &Options) -> Result<Parameterization, Error> {
+    // A small mesh runs on a one-thread pool (see `SINGLE_THREAD_BELOW`), one per calling
+    // thread and kept for its next calls (building one costs about as much as it saves), so
+    // that callers on different threads never wait for each other. A caller already on a
+    // rayon worker keeps its pool; a pool that cannot be built is no error.
+    thread_local! {
+        static ONE_THREAD: Option<rayon::ThreadPool> =
+            rayon::ThreadPoolBuilder::new().num_threads(1).build().ok();
+    }
+    if raw.n_faces() < SINGLE_THREAD_BELOW && rayon::current_thread_index().is_none() {
+        let on_one = ONE_THREAD.with(|pool| {
+            pool.as_ref()
+                .map(|p| p.install(|| parameterize_on_this_pool(raw, options)))
+        });
+        if let Some(result) = on_one {
+            return result;
+        }
+    }
+    parameterize_on_this_pool(raw, options)
+}
+
+/// Meshes with fewer faces than this are parameterized on one thread: waking the other
+/// workers for every parallel loop cost more than it gained (measured with `alof-bench
+/// bench-case`, four alternating runs each: 1,922 triangles 11.1 → 9.2 ms, 3,872 triangles
+/// 21.7 → 18 ms; at 9,698 no difference). The results are the same either way: every
+/// parallel sum is added in a fixed order.
+const SINGLE_THREAD_BELOW: usize = 5_000;
+
+fn parameterize_on_this_pool(raw: &RawMesh, options: &Options) -> Result<Parameterization, Error> {
     let s = Instant::now();
     let cleaned = clean(raw, &options.clean)?;
     let mut timings = Timings {
