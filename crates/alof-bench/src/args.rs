@@ -68,7 +68,7 @@ pub struct BenchCaseArgs {
     #[arg(long)]
     pub once: bool,
     /// Also write the case's mesh (subdivided, if the SPEC says so) to this OFF file, so that
-    /// `alof flatten` can be run on exactly what was benchmarked.
+    /// `alof flatten` can be run on exactly that mesh (with `--solver` as given here).
     #[arg(long, value_name = "OUT.off")]
     pub write_mesh: Option<std::path::PathBuf>,
     /// Eigen solver.

@@ -255,8 +255,9 @@ fn load(spec: &Spec, clean: &CleanOptions) -> Result<(String, RawMesh)> {
     }
 }
 
-/// Writes `raw` as an ASCII OFF file (atomically), positions to 17 significant digits so that
-/// the file reads back as the same mesh.
+/// Writes `raw` as an ASCII OFF file (atomically), positions in the shortest form that parses
+/// back to the same f64 (`{:e}`), so that the file reads back as the same mesh (NaN payloads
+/// aside).
 fn write_off(path: &Path, raw: &RawMesh) -> Result<()> {
     alof::io::write_atomic(path, |w| {
         writeln!(w, "OFF\n{} {} 0", raw.positions.len(), raw.n_faces())?;

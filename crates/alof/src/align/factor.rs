@@ -127,8 +127,9 @@ impl Symbolic {
     ) -> Result<Symbolic, Error> {
         // Always supernodal: faer's default takes the simplicial factorization below 40 flops
         // per factor value, and on the refinement's systems of 42400-IDGH.stl (a genus-10
-        // chart with its scaffold) that was 1.6× slower (refine 2.20 s against 1.34 s); on the
-        // other shared meshes and on 1k–10k-vertex disks the two were within noise.
+        // chart with its scaffold) that was about 1.4× slower (refine 1.55, 1.56, 1.86 s against
+        // 1.04, 1.11, 1.37 s, alternating runs); on the other shared meshes and on 1k–10k-vertex
+        // disks the two were within noise.
         let params = CholeskySymbolicParams {
             supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
             ..Default::default()
@@ -237,8 +238,8 @@ impl Factor {
                     s.len_val()
                 ))
             })?;
-            // faer's supernodal factorization zeroes the values itself; this fill only sets
-            // the length (and the simplicial one expects zeros too).
+            // faer's supernodal factorization (the only one used: `Symbolic::analyze_with`)
+            // zeroes the values itself; this fill only sets the length.
             self.values.resize(s.len_val(), 0.0);
         }
         if !matches!(self.workspace, Some((p, _)) if p == par) {
@@ -333,7 +334,7 @@ mod tests {
     }
 
     /// The lower triangle of the 5-point Laplacian of a k×k grid plus `shift`·I (dense enough
-    /// at k = 40 for faer's supernodal factorization; the tridiagonal one is simplicial).
+    /// at k = 40 to exercise many supernodes; the tridiagonal one has chains of them).
     fn grid(k: usize, shift: f64) -> SparseColMat<u32, f64> {
         let id = |i: usize, j: usize| (i * k + j) as u32;
         let mut t = Vec::new();

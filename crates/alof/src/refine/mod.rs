@@ -329,8 +329,8 @@ fn minimize_and_score(
         },
         max_iterations: options.max_iterations,
         // From the paper's fold-free map every step gains little from the start, so the stop
-        // is 10× stricter there: AcrossRiver.stl.gz then reaches L² 1.000145 (libigl SLIM
-        // 1.0001) in 16 iterations instead of 1.000154 in 9.
+        // is 10× stricter there: AcrossRiver.stl.gz then reached L² 1.000145 (libigl SLIM
+        // 1.0001) in 16 iterations instead of 1.000154 in 9 (without the excess stop below).
         tolerance: if from_paper {
             0.1 * options.tolerance
         } else {
@@ -340,9 +340,9 @@ fn minimize_and_score(
         // SLIM then projected Newton from our own far starts; see `SlimOptions::newton_below`.
         newton_below: if from_paper { 0.0 } else { 1e-2 },
         // From the paper's near-isometric map the relative test above asks for steps that gain
-        // ~2e-4 of what is left to gain; stop once a step gains less than 1% of it, which keeps
-        // L² within 0.07% of the full refinement's on the shared meshes and the 266k-vertex
-        // scan. From our own far starts this stop came too early (L² up to 0.25%, L∞ up to
+        // ~2e-4 of what is left to gain; stop once a step gains less than 1% of it, which kept
+        // L² within 0.07% of the full refinement's on the shared meshes (and within 0.007% of
+        // the 0.3% stop's on a 266k-vertex scan). From our own far starts this stop came too early (L² up to 0.25%, L∞ up to
         // 46%), so it is not used there. Measurements in docs/method.md.
         excess_tolerance: if from_paper { 1e-2 } else { 0.0 },
         // From the paper's map the weights are nearly isotropic (σ ≈ 1): the isotropic step
