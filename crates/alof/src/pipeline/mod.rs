@@ -306,8 +306,9 @@ pub(crate) fn map_figures(
 pub fn parameterize(raw: &RawMesh, options: &Options) -> Result<Parameterization, Error> {
     // A small mesh runs on a one-thread pool (see `SINGLE_THREAD_BELOW`), one per calling
     // thread and kept for its next calls (one built per call measured 10.3 ms against 9.3 ms
-    // at 1,922 triangles), so that callers on different threads never wait for each other. A caller already on a
-    // rayon worker keeps its pool; a pool that cannot be built is no error.
+    // at 1,922 triangles), so that callers on different threads never wait for each other.
+    // A caller already on a rayon worker keeps its pool; a pool that cannot be built is no
+    // error.
     thread_local! {
         static ONE_THREAD: Option<rayon::ThreadPool> =
             rayon::ThreadPoolBuilder::new().num_threads(1).build().ok();

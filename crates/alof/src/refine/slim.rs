@@ -16,8 +16,8 @@
 //!
 //! With `prevent_overlaps`, the free space around the chart is triangulated too (the scaffold
 //! of [`super::scaffold`], switched on at the first step that would let the boundary cross
-//! itself, rebuilt when it held a step back and every `SCAFFOLD_MAX_AGE` iterations): its triangles join
-//! the energy (with a small weight), the global step and the step bound, so a step never lets
+//! itself, rebuilt when it held a step back and every `SCAFFOLD_MAX_AGE` iterations): its
+//! triangles join the energy (with a small weight), the global step and the step bound, so a step never lets
 //! a boundary vertex cross a boundary edge. From a globally injective start (a Tutte map)
 //! every accepted map is then globally injective too, and the boundary slides along a contact
 //! instead of stopping at it.
@@ -564,19 +564,18 @@ impl Global {
             .expect("factored above");
         // SLIM solves for the new map x*, Newton for the step itself.
         let from = if self.newton { 0.0 } else { 1.0 };
-        if self.system.isotropic {
-            // u and v: two right-hand sides of the one N×N matrix.
-            let mut x = Mat::<f64>::from_fn(n, 2, |i, c| rhs[c * n + i]);
-            factor.solve_in_place(x.as_mut());
-            for v in 0..n {
-                dir[v] = [x[(v, 0)] - from * uv[v][0], x[(v, 1)] - from * uv[v][1]];
-            }
+        // [u; v] as one column of the 2N×2N system, or (isotropic) as two right-hand sides of
+        // the one N×N matrix: the same column-major layout, entry k at (k % rows, k / rows).
+        let (rows, cols) = if self.system.isotropic {
+            (n, 2)
         } else {
-            let mut x = Mat::<f64>::from_fn(2 * n, 1, |i, _| rhs[i]);
-            factor.solve_in_place(x.as_mut());
-            for v in 0..n {
-                dir[v] = [x[(v, 0)] - from * uv[v][0], x[(n + v, 0)] - from * uv[v][1]];
-            }
+            (2 * n, 1)
+        };
+        let mut x = Mat::<f64>::from_fn(rows, cols, |i, c| rhs[c * rows + i]);
+        factor.solve_in_place(x.as_mut());
+        let at = |k: usize| x[(k % rows, k / rows)];
+        for v in 0..n {
+            dir[v] = [at(v) - from * uv[v][0], at(n + v) - from * uv[v][1]];
         }
         Ok(refresh)
     }

@@ -119,6 +119,19 @@ fn offsets(edges: &[(u32, u32)], n_total: usize) -> Vec<usize> {
     ptr
 }
 
+/// Both directions of every mesh edge and of every extra edge in `fans`, sorted, without
+/// repeats.
+fn directed_edges(triangles: &[[u32; 3]], fans: &[(u32, u32)]) -> Vec<(u32, u32)> {
+    let mut edges: Vec<(u32, u32)> = triangles
+        .iter()
+        .flat_map(|t| (0..3).flat_map(move |k| [(t[k], t[(k + 1) % 3]), (t[(k + 1) % 3], t[k])]))
+        .chain(fans.iter().flat_map(|&(a, b)| [(a, b), (b, a)]))
+        .collect();
+    edges.sort_unstable();
+    edges.dedup();
+    edges
+}
+
 /// Floor of a cotangent weight, relative to the mean |w| (see the module docs).
 const CLAMP: f64 = 0.01;
 /// Weight of a virtual fan's edges, relative to the mean |w| (see the module docs).
@@ -138,15 +151,8 @@ pub fn tutte_embedding(
     };
     let outer = outer_loop(positions, loops)
         .ok_or_else(|| Error::Invariant("Tutte embedding of a chart without boundary".into()))?;
-    // Graph edges: mesh edges plus the virtual fans of the holes.
-    let mut edges: Vec<(u32, u32)> = Vec::with_capacity(triangles.len() * 6);
-    for t in triangles {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            edges.push((a, b));
-            edges.push((b, a));
-        }
-    }
+    // Graph edges: mesh edges plus the virtual fans of the holes (one hub vertex each).
+    let mut fans = Vec::new();
     let mut n_total = n;
     for (l, lp) in loops.iter().enumerate() {
         if l == outer {
@@ -154,13 +160,9 @@ pub fn tutte_embedding(
         }
         let hub = n_total as u32;
         n_total += 1;
-        for &v in lp {
-            edges.push((hub, v));
-            edges.push((v, hub));
-        }
+        fans.extend(lp.iter().map(|&v| (hub, v)));
     }
-    edges.sort_unstable();
-    edges.dedup();
+    let edges = directed_edges(triangles, &fans);
     let adj_ptr = offsets(&edges, n_total);
     let weight = edge_weights(positions, triangles, &edges, &adj_ptr, n);
     // Fixed outer loop on the circle of the same circumference.
@@ -267,17 +269,22 @@ mod tests {
         (positions, triangles)
     }
 
-    fn directed_edges(triangles: &[[u32; 3]], hubs: &[(u32, u32)]) -> Vec<(u32, u32)> {
-        let mut edges: Vec<(u32, u32)> = triangles
-            .iter()
-            .flat_map(|t| {
-                (0..3).flat_map(move |k| [(t[k], t[(k + 1) % 3]), (t[(k + 1) % 3], t[k])])
-            })
-            .chain(hubs.iter().flat_map(|&(a, b)| [(a, b), (b, a)]))
-            .collect();
-        edges.sort_unstable();
-        edges.dedup();
-        edges
+    /// The directed edges (mesh and `fans`) and their weights, `n_total` graph vertices.
+    fn weights(
+        positions: &[[f64; 3]],
+        triangles: &[[u32; 3]],
+        fans: &[(u32, u32)],
+        n_total: usize,
+    ) -> (Vec<(u32, u32)>, Vec<f64>) {
+        let edges = directed_edges(triangles, fans);
+        let w = edge_weights(
+            positions,
+            triangles,
+            &edges,
+            &offsets(&edges, n_total),
+            positions.len(),
+        );
+        (edges, w)
     }
 
     fn signed_area(uv: &[[f64; 2]], t: &[u32; 3]) -> f64 {
@@ -288,14 +295,7 @@ mod tests {
     #[test]
     fn cotangent_weights_have_linear_precision_on_a_flat_delaunay_mesh() {
         let (positions, triangles) = lattice(9);
-        let edges = directed_edges(&triangles, &[]);
-        let w = edge_weights(
-            &positions,
-            &triangles,
-            &edges,
-            &offsets(&edges, positions.len()),
-            positions.len(),
-        );
+        let (edges, w) = weights(&positions, &triangles, &[], positions.len());
         let cot60 = 1.0 / 3f64.sqrt();
         let mut interior = 0;
         for v in 0..positions.len() as u32 {
@@ -328,14 +328,7 @@ mod tests {
                 p[1] -= 0.8 * h;
             }
         }
-        let edges = directed_edges(&triangles, &[]);
-        let w = edge_weights(
-            &positions,
-            &triangles,
-            &edges,
-            &offsets(&edges, positions.len()),
-            positions.len(),
-        );
+        let (_, w) = weights(&positions, &triangles, &[], positions.len());
         let mean = w.iter().sum::<f64>() / w.len() as f64;
         assert!(w.iter().all(|&x| x > 0.0));
         let floored = w
@@ -364,8 +357,7 @@ mod tests {
         let n = positions.len();
         // A virtual hub joined to the first row.
         let hubs: Vec<(u32, u32)> = (0..5).map(|c| (c, n as u32)).collect();
-        let edges = directed_edges(&triangles, &hubs);
-        let w = edge_weights(&positions, &triangles, &edges, &offsets(&edges, n + 1), n);
+        let (edges, w) = weights(&positions, &triangles, &hubs, n + 1);
         let mesh: Vec<f64> = edges
             .iter()
             .zip(&w)
