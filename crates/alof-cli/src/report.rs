@@ -145,6 +145,7 @@ pub struct CutJson {
     cut_edges: usize,
     cut_length: f64,
     pieces: usize,
+    splits: usize,
 }
 
 impl From<&alof::CutReport> for CutJson {
@@ -157,6 +158,7 @@ impl From<&alof::CutReport> for CutJson {
             cut_edges: c.cut_edges,
             cut_length: c.cut_length,
             pieces: c.pieces,
+            splits: c.splits,
         }
     }
 }
@@ -474,12 +476,16 @@ impl Report {
         let length: f64 = seen.values().map(|c| c.cut_length).sum();
         let closed = seen.values().filter(|c| c.closed).count();
         Some(format!(
-            "  seams      {} cut open ({} closed, genus {} in all): {}, {}, {} (length {length:.4}), {} more\n",
+            "  seams      {} cut open ({} closed, genus {} in all): {}, {}{}, {} (length {length:.4}), {} more\n",
             plural(seen.len(), "component"),
             closed,
             sum(|c| c.genus),
             plural(sum(|c| c.handle_loops), "handle loop"),
             plural(sum(|c| c.seam_paths), "seam path"),
+            match sum(|c| c.splits) {
+                0 => String::new(),
+                n => format!(", {} (no seam gave a valid map)", plural(n, "split")),
+            },
             plural(sum(|c| c.cut_edges), "edge"),
             if self.seam_vertices == 1 {
                 "1 vertex".to_string()

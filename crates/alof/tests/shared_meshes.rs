@@ -126,7 +126,9 @@ fn non_manifold_and_multi_component_files_work_with_the_options() {
     let Some(dir) = corpus() else { return };
     let mut clean = CleanOptions::default();
     clean.cut_nonmanifold = true;
-    let options = Options::default().with_clean(clean).with_skip_closed(true);
+    let options = Options::default()
+        .with_clean(clean.clone())
+        .with_skip_closed(true);
     for name in ["bun_zipper_res4.ply", "beetle.obj", "human_neutral.obj"] {
         let raw = alof::io::read_path(&dir.join(name)).unwrap();
         let r = parameterize(&raw, &options).unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -146,6 +148,14 @@ fn non_manifold_and_multi_component_files_work_with_the_options() {
             "{name}"
         );
     }
+    // Without skipping: bun_zipper_res4's closed-looking pieces (a boundary that is a slit of
+    // coincident vertices) are split into charts, nothing is left out.
+    let raw = alof::io::read_path(&dir.join("bun_zipper_res4.ply")).unwrap();
+    let r = parameterize(&raw, &Options::default().with_clean(clean.clone())).unwrap();
+    assert_eq!(r.skipped_closed.len(), 0);
+    assert_eq!((r.distortion.flipped, r.distortion.zero_area), (0, 0));
+    let o = alof::metrics::overlaps(&r.uv, &r.mesh.mesh.triangles);
+    assert_eq!((o.overlapping_pairs, o.boundary_intersections), (0, 0));
     // human_neutral: the body is open, the two eyeballs are closed: cut open by default,
     // skipped without cutting.
     let raw = alof::io::read_path(&dir.join("human_neutral.obj")).unwrap();
@@ -170,8 +180,9 @@ fn non_manifold_and_multi_component_files_work_with_the_options() {
     }
 }
 
-/// motorBike.obj.gz: 32 charts after cutting its non-manifold edges, 6 of them with handles
-/// (genus 1 to 13), 2 closed. Every chart comes out fold-free, the handles cut.
+/// motorBike.obj.gz: 32 components after cutting its non-manifold edges, 6 of them with
+/// handles (genus 1 to 13), 2 closed. Every chart comes out fold-free and overlap-free, the
+/// handles cut.
 #[test]
 fn motorbike_handles_are_cut_and_every_chart_is_fold_free() {
     let Some(dir) = corpus() else { return };
@@ -189,6 +200,9 @@ fn motorbike_handles_are_cut_and_every_chart_is_fold_free() {
         d.zero_area
     );
     assert_eq!((d.flipped, d.zero_area), (0, 0));
+    // Overlap-free too: the chart that no seam made injective is split in two.
+    let o = alof::metrics::overlaps(&r.uv, &r.mesh.mesh.triangles);
+    assert_eq!((o.overlapping_pairs, o.boundary_intersections), (0, 0));
     let mut genera: Vec<usize> = r
         .charts
         .iter()

@@ -168,3 +168,35 @@ fn auto_keeps_the_lower_energy_map_whatever_linf_does() {
         assert_eq!((c.distortion.flipped, c.distortion.zero_area), (0, 0));
     }
 }
+
+/// Four triangles of a coarse scan (`bun_zipper_res4.ply`'s component 10 after its
+/// non-manifold edges are cut): a tetrahedron with one corner given twice (two coincident
+/// vertices), so topologically a disk whose boundary is a zero-area slit — no boundary to
+/// flatten from, and the seam that opens a closed part left it without a valid map (it was a
+/// `ClosedComponent` error). Beside an ordinary open part, every triangle gets a valid,
+/// overlap-free map.
+#[test]
+fn a_component_whose_boundary_is_a_slit_gets_valid_charts() {
+    let mut positions = vec![
+        [-0.0682606, 0.170398, -0.0436995],
+        [-0.0682606, 0.170398, -0.0436995],
+        [-0.0656987, 0.171007, -0.056644],
+        [-0.0664416, 0.159957, -0.0533713],
+        [-0.0620037, 0.167422, -0.0527165],
+    ];
+    let mut triangles = vec![[3, 4, 0], [4, 2, 0], [3, 2, 4], [3, 1, 2]];
+    let disk = spherical_cap(0.01, 1.0, 8);
+    let base = positions.len() as u32;
+    positions.extend(disk.positions.iter().map(|p| [p[0] + 0.1, p[1], p[2]]));
+    triangles.extend(disk.triangles.iter().map(|t| t.map(|v| v + base)));
+    let mesh = TriMesh {
+        positions,
+        triangles,
+    };
+    let r = parameterize(&raw(&mesh), &Options::default()).unwrap();
+    assert_eq!(r.skipped_closed.len(), 0);
+    assert_eq!((r.distortion.flipped, r.distortion.zero_area), (0, 0));
+    assert_eq!(overlap_count(&r), 0);
+    let covered: usize = r.charts.iter().map(|c| c.n_triangles).sum();
+    assert_eq!(covered, mesh.n_triangles());
+}

@@ -56,6 +56,9 @@ pub struct CutReport {
     pub cut_length: f64,
     /// Charts the component fell into (more than one when a cut separates it).
     pub pieces: usize,
+    /// Charts split in two because no seam gave them a valid map ([`bisect`], the last
+    /// resort of the seam policy).
+    pub splits: usize,
 }
 
 /// A mesh cut open: every vertex on the cut becomes one vertex per wedge of triangles between
@@ -200,6 +203,54 @@ pub fn tutte_collapsed(mesh: &TriMesh, loops: &[Vec<u32>]) -> Option<Vec<bool>> 
     Some(collapsed)
 }
 
+/// The edges to cut to split a connected surface into two halves of equal triangle count: the
+/// last resort of the seam policy for a chart that no seam made valid. With `a` and `b` two
+/// mutually far vertices (a double sweep of Dijkstra, as in [`open_closed`]) and `d_a`, `d_b`
+/// the geodesic distances from them (input units), each triangle is scored by
+/// Σ_corners (d_a − d_b) — a coordinate along the surface's longest path — and the lower half
+/// of the scores (ties by triangle number) goes to `a`'s side. Marks in `cut` every interior
+/// edge between the two sides. The sides need not be connected: cut along these edges the
+/// surface falls into pieces of fewer triangles each. Returns false (nothing marked) below
+/// two triangles.
+pub fn bisect(graph: &EdgeGraph, triangles: &[[u32; 3]], cut: &mut [bool]) -> bool {
+    let n_triangles = triangles.len();
+    if n_triangles < 2 {
+        return false;
+    }
+    let len = |e: u32| graph.length[e as usize];
+    let a = dijkstra(graph, &[triangles[0][0]], len)
+        .farthest()
+        .unwrap_or(triangles[0][0]);
+    let from_a = dijkstra(graph, &[a], len);
+    let b = from_a.farthest().unwrap_or(triangles[0][1]);
+    let from_b = dijkstra(graph, &[b], len);
+    // Unreachable vertices cannot occur on a connected surface; score them 0 all the same.
+    let coordinate = |v: u32| {
+        let d = from_a.dist[v as usize] - from_b.dist[v as usize];
+        if d.is_finite() { d } else { 0.0 }
+    };
+    let score: Vec<f64> = triangles
+        .iter()
+        .map(|t| t.iter().map(|&v| coordinate(v)).sum())
+        .collect();
+    let mut order: Vec<u32> = (0..n_triangles as u32).collect();
+    order.sort_by(|&s, &t| {
+        score[s as usize]
+            .total_cmp(&score[t as usize])
+            .then(s.cmp(&t))
+    });
+    let mut side_b = vec![false; n_triangles];
+    for &t in &order[n_triangles / 2..] {
+        side_b[t as usize] = true;
+    }
+    for (e, faces) in graph.faces.iter().enumerate() {
+        if faces[1] != NONE && side_b[faces[0] as usize] != side_b[faces[1] as usize] {
+            cut[e] = true;
+        }
+    }
+    true
+}
+
 #[cfg(test)]
 mod tests {
     use super::handles::{genus, handle_cut};
@@ -209,6 +260,55 @@ mod tests {
 
     fn genus_of(mesh: &TriMesh) -> usize {
         genus(&EdgeGraph::new(mesh), mesh.n_triangles()).expect("consistent counts")
+    }
+
+    #[test]
+    fn bisect_halves_a_strip_across_its_length_and_a_sphere_into_smaller_pieces() {
+        // A 20 × 2 strip: the cut runs across it, near the middle, and the halves are equal.
+        let strip = shapes::grid(20, 2, 20.0, 2.0);
+        let g = EdgeGraph::new(&strip);
+        let mut cut = vec![false; g.n_edges()];
+        assert!(bisect(&g, &strip.triangles, &mut cut));
+        let opened = cut_along(&strip, &g, &cut);
+        let parts = split_components(&opened.mesh);
+        assert_eq!(parts.len(), 2);
+        assert!(
+            parts
+                .iter()
+                .all(|p| p.mesh.n_triangles() == strip.n_triangles() / 2)
+        );
+        for e in (0..g.n_edges()).filter(|&e| cut[e]) {
+            let [a, b] = g.ends[e];
+            let x = [a, b].map(|v| strip.positions[v as usize][0]);
+            assert!(
+                x.iter().all(|x| (x - 10.0).abs() <= 1.0 + 1e-12),
+                "cut at x = {x:?}"
+            );
+        }
+        // A closed sphere: every piece has fewer triangles than the sphere.
+        let sphere = shapes::uv_sphere(1.0, 12, 8);
+        let g = EdgeGraph::new(&sphere);
+        let mut cut = vec![false; g.n_edges()];
+        assert!(bisect(&g, &sphere.triangles, &mut cut));
+        let opened = cut_along(&sphere, &g, &cut);
+        let parts = split_components(&opened.mesh);
+        assert!(parts.len() >= 2);
+        let total: usize = parts.iter().map(|p| p.mesh.n_triangles()).sum();
+        assert_eq!(total, sphere.n_triangles());
+        assert!(
+            parts
+                .iter()
+                .all(|p| p.mesh.n_triangles() < sphere.n_triangles())
+        );
+        // One triangle cannot be split.
+        let one = TriMesh {
+            positions: vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+            triangles: vec![[0, 1, 2]],
+        };
+        let g = EdgeGraph::new(&one);
+        let mut cut = vec![false; g.n_edges()];
+        assert!(!bisect(&g, &one.triangles, &mut cut));
+        assert!(cut.iter().all(|&c| !c));
     }
 
     #[test]

@@ -12,14 +12,18 @@
 //!    the map still fails, a later round cuts one seam from the vertex farthest from the outer
 //!    loop; [`MAX_RETRIES`] rounds in all. Untangling ([`crate::refine::untangle`]) is left for
 //!    the flattening after the last round (or after a round that found no seam to cut): where
-//!    the Tutte start collapses a seam costs less than an untangling (which failed after 2 s
-//!    on human_neutral.obj's body and 7 s on motorBike's largest chart) and gives a far lower
-//!    distortion than any seamless map of a nearly closed surface can.
+//!    the Tutte start collapses a seam costs less than an untangling, which often fails there,
+//!    and gives a far lower distortion than any seamless map of a nearly closed surface can.
 //!
 //! 4. Where the map of a piece still overlaps itself (an untangled start need not be globally
 //!    injective, so the scaffold of the refinement could not run), a seam is cut from the
 //!    overlap region to the outer loop and the piece flattened again, while that lowers the
 //!    overlap count ([`MAX_OVERLAP_SEAMS`] at most).
+//! 5. The last resort: a piece whose map still folds or overlaps, or that has no boundary to
+//!    flatten from (only slits of coincident vertices), is split in two
+//!    ([`crate::cut::bisect`]) and each half flattened by 3–5 again, without untangling
+//!    (`flatten_or_split`, at most [`MAX_SPLIT_DEPTH`] splits deep). A single triangle always
+//!    has a valid map, so no piece is left without one short of that bound.
 //!
 //! A component without handles and with a boundary whose first map is fold-free is flattened
 //! exactly as with [`super::CutMode::Off`]; where that map fails, seams come before
@@ -30,17 +34,20 @@ use super::{ChartReport, Options, Timings};
 use crate::Error;
 use crate::cut::graph::EdgeGraph;
 use crate::cut::handles::{genus, handle_cut};
-use crate::cut::{CutReport, cut_along, open_closed, outer_seam, tutte_collapsed};
+use crate::cut::{CutReport, bisect, cut_along, open_closed, outer_seam, tutte_collapsed};
 use crate::mesh::{Topology, TriMesh, split_components};
 use crate::refine::RefinePath;
 
-/// Seams cut per round while the Tutte start of a piece collapses (motorBike.obj.gz's largest
-/// chart needed 6 after its 13 handles were cut, human_neutral.obj's body 4).
+/// Seams cut per round while the Tutte start of a piece collapses (a body with one small hole
+/// or a long tube needs a few; see docs/method.md, "Seams").
 pub const MAX_SEAMS: usize = 24;
 
 /// Seams cut per piece through the region where its map still overlaps itself (each followed by
 /// a flattening; stops early where a seam does not lower the overlap count).
 pub const MAX_OVERLAP_SEAMS: usize = 4;
+
+/// How deep splits in two may nest (`flatten_or_split`) for a chart that no seam made valid.
+pub const MAX_SPLIT_DEPTH: usize = 16;
 
 /// Rounds of seams per piece, each followed by a flattening: the first round cuts while the
 /// Tutte start collapses, a later one (where the map still fails) cuts one seam from the
@@ -123,7 +130,7 @@ pub(crate) fn flatten_component(
         }
         let graph = EdgeGraph::new(mesh);
         let mut cut = vec![false; graph.n_edges()];
-        let piece = flatten_piece(
+        let pieces = flatten_or_split(
             mesh.clone(),
             identity(mesh.n_vertices()),
             identity(mesh.n_triangles()),
@@ -133,8 +140,9 @@ pub(crate) fn flatten_component(
             &graph,
             &mut cut,
             &mut report,
+            0,
         )?;
-        return Ok(finish(vec![piece], &graph, &cut, report));
+        return Ok(finish(pieces, &graph, &cut, report));
     }
     let mut cut = vec![false; graph.n_edges()];
     if report.genus > 0 {
@@ -158,7 +166,7 @@ pub(crate) fn flatten_component(
             .iter()
             .map(|&v| opened.origin[v as usize])
             .collect();
-        let piece = flatten_piece(
+        pieces.extend(flatten_or_split(
             part.mesh,
             vertices,
             part.triangles,
@@ -168,8 +176,8 @@ pub(crate) fn flatten_component(
             &graph,
             &mut cut,
             &mut report,
-        )?;
-        pieces.push(piece);
+            0,
+        )?);
     }
     Ok(finish(pieces, &graph, &cut, report))
 }
@@ -196,6 +204,104 @@ fn finish(
         }
     }
     pieces
+}
+
+/// Whether a piece's map may be shipped: no flipped or zero-area triangle and, where the
+/// refinement is asked for a globally injective map, no overlap. With the refinement off
+/// (the paper's map asked for as it is) every map may.
+fn shippable(piece: &Piece, options: &Options) -> bool {
+    let report = &piece.flat.report;
+    if report
+        .refine
+        .as_ref()
+        .is_none_or(|r| r.path == RefinePath::Off)
+    {
+        return true;
+    }
+    let d = &report.distortion;
+    d.flipped == 0
+        && d.zero_area == 0
+        && (!options.refine.prevent_overlaps || overlap_count(report) == 0)
+}
+
+/// Flattens one piece as [`flatten_piece`] does and, where its map still cannot be shipped
+/// ([`shippable`]) or the piece has no boundary to flatten from (only slits of coincident
+/// vertices), splits it in two ([`bisect`]) and flattens each half the same way, down to
+/// [`MAX_SPLIT_DEPTH`] splits. The halves are flattened without untangling (a Tutte start, or
+/// one more split, instead): an untangled start need not be injective. Every split adds
+/// fewer-triangle pieces, and a single triangle always has a valid map, so this ends; at the
+/// depth bound the piece is returned as it is (and [`super::charts`] refuses a folded one).
+#[allow(clippy::too_many_arguments)]
+fn flatten_or_split(
+    mesh: TriMesh,
+    vertices: Vec<u32>,
+    triangles: Vec<u32>,
+    options: &Options,
+    keep_b: bool,
+    first: Option<FlatChart>,
+    graph: &EdgeGraph,
+    cut: &mut [bool],
+    report: &mut CutReport,
+    depth: usize,
+) -> Result<Vec<Piece>, Error> {
+    let whole = (mesh.clone(), vertices.clone(), triangles.clone());
+    let mut opts = options.clone();
+    opts.refine.untangle = options.refine.untangle && depth == 0;
+    let splittable = |n_triangles: usize| depth < MAX_SPLIT_DEPTH && n_triangles >= 2;
+    let (mesh, vertices, triangles, mut timings) = match flatten_piece(
+        mesh, vertices, triangles, &opts, keep_b, first, graph, cut, report,
+    ) {
+        Ok(piece) if shippable(&piece, options) || !splittable(piece.mesh.n_triangles()) => {
+            return Ok(vec![piece]);
+        }
+        Ok(piece) => (
+            piece.mesh,
+            piece.vertices,
+            piece.triangles,
+            piece.flat.timings,
+        ),
+        Err(Error::ClosedComponent { .. }) if splittable(whole.0.n_triangles()) => {
+            (whole.0, whole.1, whole.2, Timings::default())
+        }
+        Err(e) => return Err(e),
+    };
+    let piece_graph = EdgeGraph::new(&mesh);
+    let mut split = vec![false; piece_graph.n_edges()];
+    bisect(&piece_graph, &mesh.triangles, &mut split);
+    mark_seam(&piece_graph, &split, &vertices, graph, cut);
+    report.splits += 1;
+    let opened = cut_along(&mesh, &piece_graph, &split);
+    let mut pieces = Vec::new();
+    for part in split_components(&opened.mesh) {
+        let part_vertices = part
+            .vertices
+            .iter()
+            .map(|&v| vertices[opened.origin[v as usize] as usize])
+            .collect();
+        let part_triangles = part
+            .triangles
+            .iter()
+            .map(|&t| triangles[t as usize])
+            .collect();
+        let mut flat = flatten_or_split(
+            part.mesh,
+            part_vertices,
+            part_triangles,
+            options,
+            keep_b,
+            None,
+            graph,
+            cut,
+            report,
+            depth + 1,
+        )?;
+        // The time of the attempt that was split goes with the first half.
+        if let Some(first) = flat.first_mut() {
+            first.flat.timings.add(&std::mem::take(&mut timings));
+        }
+        pieces.append(&mut flat);
+    }
+    Ok(pieces)
 }
 
 /// Flattens one piece, adding seams while its refinement fails and then while its map overlaps
