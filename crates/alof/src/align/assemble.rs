@@ -7,8 +7,8 @@
 //! columns, then the blocks are concatenated. There is no global triplet sort.
 //!
 //! Only the lower triangle (rows ≥ column) is stored: B is symmetric, faer's Cholesky reads
-//! one triangle, and at 1M vertices the upper half would cost 140 MB in B and as much again in
-//! the permuted copy the factorization makes of its input.
+//! one triangle, and the upper half would cost its memory again in B and in the permuted copy
+//! the factorization makes of its input (sizes: docs/method.md, "The eigen solver").
 
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 use rayon::prelude::*;

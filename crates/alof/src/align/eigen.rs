@@ -8,13 +8,14 @@
 //! B restricted to 𝟏⊥.
 //!
 //! Method: shift-invert block Lanczos with full reorthogonalisation. A = (B + δI)⁻¹ with
-//! δ = `shift` · mean(diag B) (default 1e-12, far below λ₂ / mean diag, which we measured at
-//! 8e-9 at 10k vertices and 3e-11 at 1M) is applied through one sparse Cholesky factor
-//! ([`crate::align::factor`]). The constant vector is projected out of every Krylov block
-//! (deflation), so the wanted eigenvalues of B become the two largest of A on 𝟏⊥, which the
-//! Krylov space finds in a few steps. A block of `block_size` ≥ 2 vectors resolves the double
-//! zero eigenvalue of flat/developable input (a single-vector Krylov space only ever contains
-//! one direction of a multiple eigenvalue). Rayleigh–Ritz on H = Vᵀ A V picks the Ritz pairs;
+//! δ = `shift` · mean(diag B) (default 1e-12) is applied through one sparse Cholesky factor
+//! ([`crate::align::factor`]); δ makes B + δI positive definite without changing its
+//! eigenvectors (λ₂ / mean diag B as measured: docs/method.md, "The eigen solver"). The
+//! constant vector is projected out of every Krylov block (deflation), so the wanted
+//! eigenvalues of B become the two largest of A on 𝟏⊥, which the Krylov space finds in a few
+//! steps. A block of `block_size` ≥ 2 vectors resolves the double zero eigenvalue of
+//! flat/developable input (a single-vector Krylov space only ever contains one direction of a
+//! multiple eigenvalue). Rayleigh–Ritz on H = Vᵀ A V picks the Ritz pairs;
 //! a pair (θ, y) has the Lanczos residual ‖A y − θ y‖ = ‖R s_last‖, and the solve stops when
 //! that is at most `tolerance` · θ for both wanted pairs. The eigenvalues reported are then
 //! Rayleigh quotients with B itself, with their true residuals ‖B y − λ y‖.

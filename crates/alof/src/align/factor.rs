@@ -31,14 +31,15 @@ pub enum FillOrdering<'a> {
     /// Below [`BEST_OF_BOTH_FROM`] columns AMD; from there both AMD and nested dissection,
     /// analysed concurrently, and the one whose factorization needs fewer flops
     /// ([`Symbolic::factor_flops`]) is kept. At every size a point count other than the
-    /// column count is an error. Neither wins everywhere: on the 1M-vertex
-    /// procedural disk nested dissection halves the flops (1.76e11 against 3.48e11), on the
-    /// curved shared meshes AMD needs 1.4× (bun_zipper.ply) to 3.6× (turbineblade.ply) fewer.
+    /// column count is an error. Neither wins everywhere: nested dissection on a large, nearly
+    /// flat disk, AMD on the curved shared meshes (measurements: docs/method.md, "The factor's
+    /// ordering").
     Best(&'a [[f64; 3]]),
 }
 
 /// Size from which [`FillOrdering::Best`] tries nested dissection as well as AMD. Below it
-/// AMD won on every mesh we measured (all shared meshes up to 100k vertices are curved).
+/// AMD alone, which gave the smaller factor on every mesh of that size measured
+/// (docs/method.md, "The factor's ordering").
 pub const BEST_OF_BOTH_FROM: usize = 50_000;
 
 /// Which ordering a `Symbolic` analysis used.
@@ -126,10 +127,8 @@ impl Symbolic {
         kind: OrderingKind,
     ) -> Result<Symbolic, Error> {
         // Always supernodal: faer's default takes the simplicial factorization below 40 flops
-        // per factor value, and on the refinement's systems of 42400-IDGH.stl (a genus-10
-        // chart with its scaffold) that was about 1.4× slower (refine 1.55, 1.56, 1.86 s against
-        // 1.04, 1.11, 1.37 s, alternating runs); on the other shared meshes and on 1k–10k-vertex
-        // disks the two were within noise.
+        // per factor value, which was slower on the refinement's systems and never faster
+        // (measurements: docs/method.md, "The factor's ordering").
         let params = CholeskySymbolicParams {
             supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
             ..Default::default()
@@ -179,9 +178,8 @@ impl Symbolic {
 }
 
 /// Parallelism of a numeric factorization of an n-column matrix: sequential below 500k
-/// columns, all cores from there. faer's 2-thread supernodal factorization of B was slower
-/// than the sequential one at 300k vertices (2.19 s against 1.67 s) and faster at 1M (9.3 s
-/// against 12.0 s) on this 2-core machine.
+/// columns, all cores from there, where faer's parallel supernodal factorization starts to
+/// pay (measurements: docs/method.md, "The factor's ordering").
 pub(crate) fn parallelism(n: usize) -> Par {
     if n >= 500_000 {
         Par::rayon(0)
@@ -192,8 +190,8 @@ pub(crate) fn parallelism(n: usize) -> Par {
 
 /// A numeric LLᵀ factor of a symmetric positive definite matrix.
 ///
-/// Solves run sequentially: on this 2-core machine faer's parallel supernodal solve with two
-/// right-hand sides took 1.88 s against 0.63 s sequential at 1M vertices.
+/// Solves run sequentially: faer's parallel supernodal solve was slower at every size
+/// measured (docs/method.md, "The factor's ordering").
 pub struct Factor {
     symbolic: Symbolic,
     values: Vec<f64>,
@@ -226,7 +224,7 @@ impl Factor {
     /// Factors `a`, a matrix of the pattern this factor's analysis was made for, in place of
     /// the current factor, reusing its storage: an iteration that refactors a changed matrix
     /// (the refinement's global step) then pays neither the allocation nor the first touch of
-    /// the factor's pages (13% of the refinement's time on turbineblade.ply, 13.6M values).
+    /// the factor's pages (measurements: docs/method.md, "The refinement's parameters").
     /// On failure the factor holds no valid values until the next successful call.
     pub fn refactor(&mut self, a: &SparseColMat<u32, f64>, par: Par) -> Result<(), Error> {
         let s = &self.symbolic.inner;

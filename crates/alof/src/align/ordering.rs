@@ -159,9 +159,8 @@ fn key(points: &[[f64; 3]], v: u32, axis: usize) -> f64 {
 }
 
 /// The coordinate axis (0, 1, 2) along which the points of `set` spread most (of their
-/// bounding box). (The covariance's principal axis was tried too: it lowered the factor's
-/// flops on turbineblade.ply by 21% but raised them by 22% on bun_zipper.ply and 41% on
-/// motorBike.obj.gz.)
+/// bounding box). The covariance's principal axis does not give less fill consistently
+/// (measurements: docs/method.md, "The factor's ordering").
 fn longest_axis(points: &[[f64; 3]], set: &[u32]) -> usize {
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
@@ -401,7 +400,8 @@ mod tests {
         let best = Symbolic::analyze_with(&b, FillOrdering::Best(&mesh.positions)).unwrap();
         assert_eq!(amd.ordering(), OrderingKind::Amd);
         assert_eq!(nd.ordering(), OrderingKind::NestedDissection);
-        // Measured: 2.41e9 against 3.52e9 flops (0.69×) at 60k vertices; 0.51× at 1M.
+        // Nested dissection needs well below AMD's flops on a flat disk of this size
+        // (measurements: docs/method.md, "The factor's ordering").
         assert!(
             nd.factor_flops() < 0.8 * amd.factor_flops(),
             "nested dissection {:.3e} flops, AMD {:.3e}",

@@ -136,12 +136,13 @@ pub struct Spectrum {
 #[non_exhaustive]
 pub struct MultilevelOptions {
     /// Charts with at least this many vertices use the multilevel solve in the pipeline
-    /// (default 150,000); below it the direct shift-invert Lanczos is faster.
+    /// (default 150,000); below it the direct solve, since curved charts of that size often do
+    /// not converge and a failed attempt costs its time (docs/method.md, "The eigen solver").
     pub from_vertices: usize,
     /// Coarsen until a level has at most this many vertices (default 16,000).
     pub coarsest: usize,
-    /// Coarse vertices are more than this many edges apart (default 2; 1 gave 5 levels at 1M
-    /// and a 2× slower solve).
+    /// Coarse vertices are more than this many edges apart (default 2; 1 coarsens too slowly:
+    /// more levels and a slower solve, docs/method.md, "The eigen solver").
     pub radius: usize,
     /// Coarse vertices each fine vertex is interpolated from (default 4).
     pub support: usize,

@@ -3,8 +3,9 @@
 //!
 //! The direct path stores B as its lower triangle only ([`crate::align::assemble`]); a
 //! product with that form scatters into the rows of other columns and cannot be split over
-//! threads without private accumulators. The full form costs twice the values (at 1M vertices
-//! 19M entries, 230 MB) and gives a row-parallel, deterministic product.
+//! threads without private accumulators. The full form costs twice the values (its size at 1M
+//! vertices: docs/method.md, "The eigen solver") and gives a row-parallel, deterministic
+//! product.
 
 use rayon::prelude::*;
 

@@ -21,8 +21,8 @@
 //! - The tail of the step sizes, s_k ρ / (1 − ρ) with ρ = s_k / s_(k−1) (infinite while
 //!   ρ ≥ 0.99), where s_k = ‖P‖ over the wanted columns is the size of step k's new directions
 //!   (the part of the new X that came from W and the old P; a rotation within X is not
-//!   counted). It does not trust T: on face.obj, T underestimated the error 40× and only
-//!   this estimate caught it.
+//!   counted). It does not trust T, which can underestimate the error on a strongly curved
+//!   chart (docs/method.md, "The eigen solver").
 //!
 //! On the coarse levels (a mass M ≠ I) both are Euclidean norms of M-normalised vectors,
 //! smaller than an angle by about √M; `coarse_tolerance` is therefore only nominal there.
@@ -33,9 +33,8 @@
 //! coordinates P reproduces exactly, ends here by the first: its T R is rounding amplified). It stops unconverged, with
 //! [`Error::EigenNotConverged`] (whose `residuals` then holds the two estimates), at the
 //! floor otherwise, after `STALL` steps without a new best T estimate, or after
-//! `max_iterations`. Away from the floor the Davis–Kahan bound is not used: the error we
-//! measured against the direct solve at 1M vertices was 2–4e-6 (two versions of the
-//! hierarchy), where that bound said 20 (measured with the first).
+//! `max_iterations`. Away from the floor the Davis–Kahan bound is not used: it overestimates
+//! the error by orders of magnitude there (docs/method.md, "The eigen solver").
 
 use faer::{Mat, Side};
 use rayon::prelude::*;
@@ -363,8 +362,8 @@ pub(crate) fn lobpcg(
     };
     let mut have_p = false;
     // Rounding floor of ‖R‖: every entry of B X carries an error of about ε Σ_j |b_ij| |x_j|;
-    // over `wanted` unit columns that is about ε ‖B‖_∞ √wanted, taken generously (×64: the
-    // plateau we measured at 30k vertices was 1.5× the bare estimate).
+    // over `wanted` unit columns that is about ε ‖B‖_∞ √wanted, taken generously (×64, well
+    // above the plateau measured: docs/method.md, "The eigen solver").
     let floor = 64.0 * f64::EPSILON * b.max_abs_row_sum() * (wanted as f64).sqrt();
     let mut estimate = f64::INFINITY;
     let mut best: Option<(f64, usize)> = None;

@@ -1,9 +1,9 @@
 //! A multilevel solve of the spectral problem of §3.3 (Eqs. 5–7) for large charts: the same
 //! eigenvectors as [`crate::align::eigen`], without factoring the fine B.
 //!
-//! At 1M vertices the sparse Cholesky factor of B has 238M entries (1.9 GB) and its numeric
-//! factorization takes 7–12 s on two cores, while everything else in the pipeline takes 2 s.
-//! The multilevel solve replaces the factorization with three steps:
+//! The sparse Cholesky factor of B grows faster than the mesh, and on large charts it dominates
+//! the pipeline's time and memory (measurements: docs/method.md, "The eigen solver"). The
+//! multilevel solve replaces the factorization with three steps:
 //!
 //! 1. **A hierarchy** (`coarsen.rs`). Each level keeps coarse vertices more than `radius`
 //!    edges apart and an interpolation P that reproduces affine functions in the local tangent
@@ -21,20 +21,15 @@
 //! **Accuracy.** The wanted 2D invariant subspace is found to within an estimated angle of
 //! `tolerance`; `lobpcg.rs` states the two estimates it needs to be below. The true residuals
 //! ‖B y − λ y‖ are reported as on the direct path. With the aspect correction (`normalize`),
-//! the layout depends only on that subspace. Against the direct solve we measured, on the
-//! benchmark's procedural disks:
-//! - a subspace distance of 3.5e-6 at 1M vertices (estimate 4.8e-6) and 2.1e-6 at 100k
-//!   (estimate 7.4e-6);
-//! - L² equal to 8 digits and L∞ to 6 at 1M;
-//! - λ₂ 0.4% above the direct one at 1M. A Rayleigh quotient weighs the remaining error by
-//!   the energy of the modes it lies in, and those are far stiffer than λ₂.
+//! the layout depends only on that subspace. The eigenvalues are less accurate than the
+//! subspace: a Rayleigh quotient weighs the remaining error by the energy of the modes it lies
+//! in, and those are far stiffer than λ₂. The agreement with the direct solve is measured in
+//! docs/method.md, "The eigen solver".
 //!
-//! **Where it is not used.** On strongly curved charts it converges slowly or not at all. On
-//! turbineblade.ply (100k vertices) it stalled; on bun_zipper.ply it missed the tolerance
-//! after 40 iterations; on face.obj it ended 3.8e-4 from the direct subspace where its
-//! estimate had said 1e-5, before the second estimate was added. So [`Solver::Auto`] uses it
-//! only from `from_vertices` vertices on, and it falls back to the direct solve when the
-//! iteration does not converge.
+//! **Where it is not used.** On strongly curved charts it converges slowly or not at all
+//! (docs/method.md, "The eigen solver", has the cases). So [`Solver::Auto`] uses it only from
+//! `from_vertices` vertices on, and it falls back to the direct solve when the iteration does
+//! not converge.
 //!
 //! [`Solver::Auto`]: crate::align::spectrum::Solver::Auto
 
@@ -100,7 +95,8 @@ pub fn smallest_nonconstant_multilevel(
     // Lumped mass of every level: 1 per fine vertex, M_(l+1) = Pᵀ M_l 𝟏 (the fine vertices a
     // coarse vertex stands for). The coarse problems are B_c x = λ M x: the Rayleigh quotient
     // of P x on the fine level has Pᵀ P ≈ M in its denominator, and without it the coarse
-    // eigenvectors of a nearly double λ₂ ≈ λ₃ came out 40× off in λ₃ at 1M vertices.
+    // eigenvectors of a nearly double λ₂ ≈ λ₃ come out far off in λ₃ (docs/method.md, "The
+    // eigen solver").
     let mut masses: Vec<Vec<f64>> = vec![vec![1.0; n]];
     while current.n() > options.coarsest && levels.len() < 12 {
         let c = coarsen(&current, &pts, &graph, options.radius, options.support);

@@ -38,10 +38,9 @@ impl<'a> Level<'a> {
             .iter()
             .map(|&d| if d > 0.0 { 1.0 / d } else { 0.0 })
             .collect();
-        // Gershgorin: λ_max(D⁻¹B) ≤ max_i Σ_j |b_ij| / b_ii, a guaranteed bound (an estimate
-        // from below would let the Chebyshev polynomial amplify the modes above it: a 12-step
-        // power iteration gave 1.67 at 1M vertices where the bound is 4.54, and the iteration
-        // stalled with it).
+        // Gershgorin: λ_max(D⁻¹B) ≤ max_i Σ_j |b_ij| / b_ii, a guaranteed bound: an estimate
+        // from below lets the Chebyshev polynomial amplify the modes above it, and the
+        // iteration stalls (docs/method.md, "The eigen solver").
         let lambda_max = (0..b.n())
             .into_par_iter()
             .with_min_len(ROW_CHUNK)
