@@ -284,8 +284,7 @@ pub type Mode = (f64, [[f64; 2]; 2]);
 /// - twist E = U [[0, −1], [1, 0]] Vᵀ / √2: λ = (f₁ + f₂)/(σ₁ + σ₂)
 ///   = 2 − 2 (σ₁⁻³ + σ₂⁻³)/(σ₁ + σ₂), negative where the triangle is compressed; it is
 ///   clamped to 0, which makes the Hessian positive semi-definite (projected Newton; the
-///   absolute value |λ| instead took more iterations in a trial: camelhead 29 → 35, face.obj
-///   38 → 47).
+///   clamp takes fewer iterations than |λ|: docs/method.md, "The refinement's parameters").
 ///
 /// Returns (∂e/∂J, [(λ_k, E_k)]). σ is clamped to 1e-8 as in [`local_step`].
 pub fn newton_step(j: [[f64; 2]; 2]) -> ([[f64; 2]; 2], [Mode; 4]) {

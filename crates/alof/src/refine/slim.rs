@@ -29,17 +29,16 @@
 //! ([`super::energy::newton_step`]), G_f the linear map x ↦ J_f. The matrix has the pattern of
 //! the SLIM system, so the same symbolic analysis serves both; the line search is the same, so
 //! fold-freeness and monotone decrease hold throughout. SLIM's proxy makes large progress from a
-//! far start (a Tutte map) but crawls near the optimum (camelhead: 40 of its 58 iterations
-//! gain less than 0.3% together), where the exact curvature gets further per step; see
-//! [`SlimOptions::newton_below`] for the measurements.
+//! far start (a Tutte map) but crawls near the optimum, where the exact curvature gets further
+//! per step (measurements: docs/method.md, "The refinement's parameters").
 //!
 //! The isotropic proxy ([`SlimOptions::isotropic`]): W_f replaced by w_f I with w_f² the mean of
 //! SLIM's two w_i², the target moved to J − ∂e/∂J / (2 w_f²) so that the fixed point stays a
-//! stationary point of E. u and v then share one N×N matrix, about 8× fewer factorization
-//! flops than the coupled 2N×2N system. From the paper's near-isometric map, where the weights
-//! are nearly isotropic, it reaches the same L² in as many iterations and is the one used
-//! there; from a far start (a Tutte map) it needs more iterations and stalls on a tube, where
-//! one scalar per triangle cannot express the anisotropy of the weights (docs/method.md).
+//! stationary point of E. u and v then share one N×N matrix instead of the coupled 2N×2N one,
+//! whose 2×2 blocks cost about 8× the factorization flops. It is used from the paper's
+//! near-isometric map, where the weights are nearly isotropic; from a far start (a Tutte map)
+//! one scalar per triangle cannot express the anisotropy of the weights (measurements:
+//! docs/method.md, "The fold-free refinement").
 //!
 //! Stops when the relative energy decrease of an iteration falls below `tolerance`, or (with
 //! `excess_tolerance`) when it falls below that fraction of the energy's excess over an
@@ -77,20 +76,21 @@ pub struct SlimOptions {
     pub refresh_every: usize,
     /// Switch to projected Newton steps (symmetric Dirichlet only) once a refreshed SLIM step
     /// lowers the energy by less than this fraction; 0 = never (plain SLIM). Newton iterations
-    /// always refactor. From a Tutte start 1e-2 about halved the iterations; from the paper's
-    /// fold-free map it is not used (docs/method.md, "The refinement's parameters").
+    /// always refactor. Used from a Tutte start, where it saves SLIM's slow final iterations;
+    /// not from the paper's fold-free map (docs/method.md, "The refinement's parameters").
     pub newton_below: f64,
     /// The global step with an isotropic proxy: W_f replaced by w_f I, w_f² = ½ ‖W_f‖²_F (the
     /// mean of SLIM's two w_i²), and the target moved to T_f = J_f − ∂e/∂J / (2 w_f²), so that
     /// the fixed point is still a stationary point of E. u and v then share one N×N matrix
-    /// (about 8× fewer factorization flops than the 2N×2N system). Not with soft rows (which
-    /// couple u and v) and not with Newton steps.
+    /// instead of the 2N×2N one, whose 2×2 blocks cost about 8× the factorization flops. Not
+    /// with soft rows (which couple u and v) and not with Newton steps.
     pub isotropic: bool,
     /// Stop also when a refreshed step lowers the energy by less than this fraction of its
     /// excess over an isometry, E − E_iso (E_iso = [`Energy::isometric_density`] × area);
     /// 0 = off. The relative test of `tolerance` divides by E itself, which near an isometry
-    /// is mostly the unreachable E_iso: from a near-isometric start (the paper's fold-free
-    /// map) it asks for steps that gain 1e-6 of E, i.e. ~2e-4 of what can still be gained.
+    /// is mostly the unreachable E_iso, so from a near-isometric start (the paper's fold-free
+    /// map) it asks for steps far smaller than what can still be gained (docs/method.md, "The
+    /// fold-free refinement").
     pub excess_tolerance: f64,
     /// Keep a globally injective start globally injective (no overlaps, no boundary
     /// self-intersection): the free space around the chart is triangulated

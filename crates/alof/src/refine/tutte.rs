@@ -172,9 +172,10 @@ pub fn tutte_embedding(
     let radius = total / std::f64::consts::TAU;
     // Arc length, except where a boundary edge is shorter than 1% of the mean: then 10% of
     // the circle is shared out evenly, so that no edge gets less than 0.1/n of it. A boundary
-    // triangle whose corners are all on the circle spans about (arc)³ of it, and a seam run
-    // through the slit of a dropped zero-area face (42400-IDGH.stl) left one below the
-    // zero-area tolerance of the metrics (1e-14 of the total) on arc length alone.
+    // triangle whose corners are all on the circle spans about (arc)³ of it, so on arc length
+    // alone a tiny boundary edge (a seam run through the slit of a dropped zero-area face, as
+    // on 42400-IDGH.stl) can leave it below the zero-area tolerance of the metrics (1e-14 of
+    // the total).
     let m = lp.len();
     let edge = |i: usize| length(positions, lp[i], lp[(i + 1) % m]);
     let shortest = (0..m).map(edge).fold(f64::INFINITY, f64::min);

@@ -32,18 +32,14 @@ pub struct UntangleOptions {
     pub max_outer: usize,
     /// L-BFGS iterations per outer iteration (default 100). With the default 50 outer
     /// iterations this caps the work at 5,000 L-BFGS iterations (and [`Self::max_work`]
-    /// may cap it lower). face.obj (the paper's map has 1,889 flips) untangled in 4 outer
-    /// iterations of 200, 800 in all, when forced through the untangler with a larger budget.
+    /// may cap it lower).
     pub max_inner: usize,
     /// L-BFGS memory (default 10).
     pub memory: usize,
-    /// Work budget in triangle × L-BFGS iterations (default 2e7, at least 200 iterations).
-    /// face.obj (34k triangles), forced through the untangler with a larger budget, needed
-    /// 2.7e7 (800 iterations, 2.8 s): above this default, which is set for the charts that
-    /// reach the untangler in practice (Tutte failed), not for face.obj. On the largest folded
-    /// chart of motorBike.obj.gz (122k triangles) 5,000
-    /// iterations took 100 s and still left 565 inverted triangles, 330 left 564. The folds
-    /// that go go early, so the cost is bounded by size, not by iterations alone.
+    /// Work budget in triangle × L-BFGS iterations (default 2e7, at least 200 iterations),
+    /// set for the charts that reach the untangler (where the Tutte start failed): the folds
+    /// that go, go early, so the cost is bounded by the chart's size, not by iterations alone
+    /// (measurements: docs/method.md, "The fold-free refinement").
     pub max_work: f64,
 }
 
@@ -311,9 +307,8 @@ pub fn untangle(
             break;
         }
         if outer >= STALL_CHECK_AFTER && inverted as f64 > STALL_FRACTION * inverted_start as f64 {
-            // Stalled: human_neutral.obj's body (a closed surface but for one small hole) still
-            // had 9,394 of its 9,619 inverted triangles after 11 steps and 9,252 after 46;
-            // face.obj untangles in 4 steps, camelhead.off had shed most of its folds by then.
+            // Stalled: a chart that untangles sheds most of its folds in fewer steps than this
+            // (measurements: docs/method.md, "The fold-free refinement").
             break;
         }
         let sigma = (1.0 - e / e_prev).max(0.1);
