@@ -17,8 +17,8 @@
 //! O(2N·P) per update, no solve. Changing a line's DIRECTION changes C, hence K₂: a new numeric
 //! factorization of the 2N system (the symbolic analysis is reused when the pattern is the
 //! same, which it is because every line row stores both of its coefficients, even a zero one)
-//! and a new basis solve — see [`PreparedLinear::refactor`]; on the 100k-vertex benchmark
-//! (`alof bench-pins`) that took 0.93 s, about twice the N×N preparation of 10 pins (0.45 s).
+//! and a new basis solve — see [`PreparedLinear::refactor`]; its cost against the N×N
+//! preparation of pins is in `BENCHMARKS-constraints.md` (`alof-bench bench-pins`).
 //!
 //! Rows that touch only u or only v, the same rows for both (pins and segments), give
 //! Cᵀ W C = blockdiag(E W Eᵀ, E W Eᵀ): K₂ = I₂ ⊗ K and the 2N system splits into two N×N

@@ -35,10 +35,8 @@
 //! dragged pin costs O(N) (`PreparedPins::update_changed`). Adding or removing a pin means a
 //! new [`Prepared`]: a numeric refactorization with the same symbolic analysis plus a basis
 //! solve. Turning a line (a new direction) changes C, hence K₂: `PreparedLinear::refactor`,
-//! a numeric factorization of the 2N system (same symbolic analysis) and a basis solve: 0.93 s
-//! on the 100k-vertex benchmark, against 0.45 s to prepare 10 pins and 0.4 ms (10 pins) or
-//! 4.5 ms (100 pins) per full update, 0.1 ms per incremental drag; see
-//! `BENCHMARKS-constraints.md` (`alof bench-pins`).
+//! a numeric factorization of the 2N system (same symbolic analysis) and a basis solve. The
+//! times of each are in `BENCHMARKS-constraints.md` (`alof-bench bench-pins`).
 //!
 //! # What each chart gets
 //!
@@ -81,38 +79,24 @@
 //!   with the figures and advice;
 //! * spread < [`WARN_SPREAD`] = 0.15: solved, with a warning.
 //!
-//! Measured on `beetle.off` (5,107 vertices, 9,664 triangles, 11 boundary loops; default
-//! free layout), pins at their free positions, 15 random triples per spread bin: median
-//! flipped triangles 3,875 / 4,109 / 3,401 / 4,136 for spreads in [0, 0.01), [0.01, 0.02),
-//! [0.02, 0.03), [0.03, 0.05); 1,764 in [0.05, 0.075); 333–583 in [0.075, 0.15); 74–338 above
-//! (the beetle folds under pins anyway). On `face_holes.off` (8,288 triangles): median 3,411 /
-//! 1,435 / 208 / 11 flipped in the same four bins below 0.05, at most 1,152 in [0.05, 0.1), at
-//! most 8 from 0.1 on. The original report (three nearly collinear pins on the beetle, 4,343
-//! flipped triangles) lies in the refused range; the test
-//! `nearly_collinear_pins_on_the_beetle_are_refused` rebuilds such a case (spread 0.030 on
-//! the paper's free map: refused; forced through, 2,939 of 9,664 triangles flip).
+//! The bounds come from the fold counts of the paper's constrained map against the spread
+//! (docs/constraints.md, "Rules per chart"); the test
+//! `nearly_collinear_pins_on_the_beetle_are_refused` rebuilds a refused case.
 //!
 //! # Residuals and μ
 //!
 //! Every constraint's residual is reported in UV units ([`Residual`]): |t − c| for points and
 //! segment vertices, |a·t − d| (unit a) for line vertices, max and RMS over the vertices. The
-//! residual falls as 1/μ² (the pin is a spring of stiffness μ² w against the mesh): with
-//! conflicting targets (10 pins moved by up to 5% of the extent on a 3,000-vertex bumpy
-//! disk) the largest residual is 2.4·10⁻⁴ of the extent at `mu` = 1 and 2.4·10⁻⁸ at the
-//! default 10⁴, 2.4·10⁻¹² at 10⁸; with pins at their free positions on the shared meshes it
-//! is 2–12·10⁻⁹ of the extent at the default. The L² of the map does not change beyond
-//! `mu` ≈ 10² (1.0236 from 10² to 10⁸ in that test): the default is far into the "hard"
-//! regime, with no sign of ill-conditioning (the basis agrees with a direct solve to
-//! 10⁻¹⁴).
+//! residual falls as 1/μ² (the pin is a spring of stiffness μ² w against the mesh). The
+//! default is far into the "hard" regime, where the map's L² no longer changes with μ, and
+//! shows no sign of ill-conditioning (measurements: docs/constraints.md, "Residuals and μ").
 //!
 //! Point constraints on a curved chart pull the pinned vertices out of a map that would rather
 //! shrink (shrinking lowers tr(T B Tᵀ)): with few pins, badly placed pins (near holes or the
 //! boundary) or targets far from the free layout, expect spikes at the pins and folds; the
-//! report counts flipped triangles. The paper's observation — constrained L² a little above
-//! the free one — holds on `face_holes.off` and `AcrossRiver.stl.gz` against alof's default
-//! free map (aspect-corrected and refined): +0.002 to +0.031 with 3–10 pins at their free
-//! positions. Against the paper's own free map (not refined, not L²-optimal) the constrained
-//! maps land within ±0.003 of it, on either side (see the tests).
+//! report counts flipped triangles. The paper's observation, a constrained L² a little above
+//! the free one, holds against alof's default free map (docs/constraints.md, "Residuals and
+//! μ").
 
 mod chart;
 mod error;
@@ -155,8 +139,8 @@ pub use spec::validate_values;
 
 /// Default μ² as a multiple of mean diag(B) (see the module docs for the residuals it gives).
 pub const DEFAULT_MU: f64 = 1e4;
-/// Default spread (σ_min/σ_max) below which constraints are refused (see the module docs for
-/// the beetle and face measurements behind it).
+/// Default spread (σ_min/σ_max) below which constraints are refused (the measurements behind
+/// it: docs/constraints.md, "Rules per chart").
 pub const REFUSE_SPREAD: f64 = 0.05;
 /// Default spread below which a warning is given.
 pub const WARN_SPREAD: f64 = 0.15;

@@ -38,7 +38,7 @@ const ROWS_PER_TASK: usize = 8192;
 /// K = B + μ² E W Eᵀ factored once, with the basis G = K⁻¹ μ² E W, for one set of constrained
 /// vertices and weights (see the module docs).
 ///
-/// Memory: the factor plus G, 8·N·s bytes (80 MB for 100 pins on 100k vertices).
+/// Memory: the factor plus G, 8·N·s bytes (s the constrained vertices).
 #[derive(Debug)]
 pub struct PreparedPins {
     n: usize,

@@ -465,7 +465,8 @@ fn mirrored_warning(chart: usize) -> Warning {
 }
 
 /// Refuses (or warns about) nearly collinear constrained vertices; see the module docs of
-/// [`super`] for the thresholds and the beetle measurement behind them.
+/// [`super`] for the thresholds (the measurements behind them: docs/constraints.md, "Rules per
+/// chart").
 fn check_spread(
     chart: usize,
     free: f64,
