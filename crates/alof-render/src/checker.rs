@@ -62,8 +62,8 @@ pub struct CheckerOptions {
     /// Title line (default: empty).
     pub title: String,
     /// Samples per pixel along each axis for antialiasing, 1 to 8 (default 2: 4 samples per
-    /// pixel; 100k triangles in 4 views of 512² px take about 0.3 s on one core); lowered
-    /// where a view's buffers would pass 2²⁸ bytes.
+    /// pixel; times: docs/benchmarks.md, "`alof render`"); lowered where a view's buffers
+    /// would pass 2²⁸ bytes.
     pub supersample: u32,
 }
 

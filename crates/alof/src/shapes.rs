@@ -421,7 +421,7 @@ const BUMPS: usize = 6;
 ///
 /// Known answer: `1 + holes` boundary loops, Euler characteristic `1 − holes`, every
 /// triangle counter-clockwise seen from +z (its xy projection has positive area). O(n)
-/// time, parallel (rayon); about 0.2 s per million vertices in release on 2 cores.
+/// time, parallel (rayon; time: docs/benchmarks.md, "Other timings").
 ///
 /// Panics if the holes do not fit (slots under 16 cells, e.g. many holes on a small mesh):
 /// check against [`bumpy_disk_max_holes`] first.

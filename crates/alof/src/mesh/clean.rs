@@ -65,8 +65,7 @@
 //!
 //! Edges and duplicates are found with counting sorts bucketed by vertex (then tiny sorts per
 //! bucket), fans with a union-find over triangle corners: `O(n log n)` at worst, flat arrays
-//! only, no per-vertex allocation. About 0.3 s for a million triangles in random order on two
-//! cores (release build).
+//! only, no per-vertex allocation (time: docs/benchmarks.md, "Other timings").
 
 use rayon::prelude::*;
 

@@ -153,7 +153,7 @@ pub(crate) fn flatten_chart(
     // Back to input units: lengths (UVs) scale with 1/f; areas, B and its eigenvalues and
     // residuals with 1/f². The raw eigenvectors are unit vectors whatever the scale; the
     // aspect correction M = H^{1/2} scales with 1/f² and the area scale after it with f
-    // (measured: both exact under a power-of-two scaling of the input); without M the area
+    // (both exact under a power-of-two scaling of the input); without M the area
     // scale is a length factor, 1/f.
     let (inv, inv2) = (1.0 / f, 1.0 / (f * f));
     uv.iter_mut().for_each(|p| *p = [p[0] * inv, p[1] * inv]);

@@ -305,10 +305,10 @@ pub(crate) fn map_figures(
 /// keeps its pool. The result does not depend on it.
 pub fn parameterize(raw: &RawMesh, options: &Options) -> Result<Parameterization, Error> {
     // A small mesh runs on a one-thread pool (see `SINGLE_THREAD_BELOW`), one per calling
-    // thread and kept for its next calls (one built per call measured 10.3 ms against 9.3 ms
-    // at 1,922 triangles), so that callers on different threads never wait for each other.
-    // A caller already on a rayon worker keeps its pool; a pool that cannot be built is no
-    // error.
+    // thread and kept for its next calls (building one per call costs a good part of what it
+    // saves: docs/method.md, "Determinism"), so that callers on different threads never wait
+    // for each other. A caller already on a rayon worker keeps its pool; a pool that cannot be
+    // built is no error.
     thread_local! {
         static ONE_THREAD: Option<rayon::ThreadPool> =
             rayon::ThreadPoolBuilder::new().num_threads(1).build().ok();
@@ -326,10 +326,9 @@ pub fn parameterize(raw: &RawMesh, options: &Options) -> Result<Parameterization
 }
 
 /// Meshes with fewer faces than this are parameterized on one thread: waking the other
-/// workers for every parallel loop cost more than it gained (measured with `alof-bench
-/// bench-case`, four alternating runs each: 1,922 triangles 11.1 → 9.1–9.4 ms, 3,872 triangles
-/// 21.7 → 15–21 ms; at 9,698 no difference). The results are the same either way: every
-/// parallel sum is added in a fixed order.
+/// workers for every parallel loop costs more than it gains (measurements: docs/method.md,
+/// "Determinism"). The results are the same either way: every parallel sum is added in a fixed
+/// order.
 const SINGLE_THREAD_BELOW: usize = 5_000;
 
 fn parameterize_on_this_pool(raw: &RawMesh, options: &Options) -> Result<Parameterization, Error> {
