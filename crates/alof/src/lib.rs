@@ -50,17 +50,36 @@
 //! assert!((map.distortion.l2 - 1.0).abs() < 1e-9);
 //! assert_eq!(map.distortion.flipped, 0);
 //! assert_eq!(map.uv.len(), 121);
-//! // map.write_obj(path) writes it as OBJ, in the input's vertex numbering.
-//! # Ok::<(), alof::Error>(())
+//!
+//! // As OBJ: the input's `v` lines in its own order, one `vt` per vertex of the cleaned mesh.
+//! let path = std::env::temp_dir().join(format!("alof-doc-{}.obj", std::process::id()));
+//! map.write_obj(&raw, &path)?;
+//! std::fs::remove_file(&path)?;
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
 //! # Limitations
 //!
-//! - Seams are cut where topology or numerics need them (shortest loops and paths), not
-//!   where an artist would hide them.
-//! - The refinement prevents overlaps by stopping short of boundary contacts; where that
-//!   stalls and a map with overlaps is much better, that map is kept and reported.
-//! - Constrained maps (3+ pins, or any line) are the paper's constrained solve, not refined.
+//! - Seams ([`CutMode::Auto`]) are cut where topology or numerics need them: handle loops,
+//!   a path that opens a closed component, paths to the outer loop from where the Tutte start
+//!   collapses or the map overlaps itself. They follow shortest paths, not the places an
+//!   artist would hide them, and a chart is not cut further to lower its distortion.
+//! - Overlaps: a chart refined from an overlap-free start stays overlap-free (a scaffold
+//!   around the chart, [`RefineOptions::prevent_overlaps`]). A chart whose start had to be
+//!   untangled need not be; it gets a few seams through its overlap region, and where it
+//!   still overlaps it is returned with the counts in [`ChartReport::overlaps`] and
+//!   [`Parameterization::overlaps`].
+//! - A component for which no fold-free map is found, even after seams and untangling, is
+//!   [`Error::DegenerateChart`], never a folded map (`RefineMode::Off` and `Options::raw`
+//!   return the paper's map as it is).
+//! - The multilevel eigen solve ([`Solver::Auto`] from 150,000 vertices) is built for mildly
+//!   curved charts; on strongly curved ones it does not converge, and the direct solve runs
+//!   after the failed attempt ([`ChartReport::eigen_fell_back`]).
+//! - Constraints: 1 or 2 pins move the free map (a translation or a similarity); 3 or more
+//!   pins and lines are refined with the constraints as soft targets, so they hold to a small
+//!   residual (reported per constraint), not exactly. A chart with a line and fewer than 2
+//!   pins is refined only from its constrained map; where that map folds or overlaps itself,
+//!   it is kept as it is, with a warning.
 //!
 //! # Features
 //!
