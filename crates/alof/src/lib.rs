@@ -67,11 +67,12 @@
 //! - Overlaps: a chart refined from an overlap-free start stays overlap-free (a scaffold
 //!   around the chart, [`RefineOptions::prevent_overlaps`]). A chart whose start had to be
 //!   untangled need not be; it gets a few seams through its overlap region, and where it
-//!   still overlaps it is returned with the counts in [`ChartReport::overlaps`] and
-//!   [`Parameterization::overlaps`].
-//! - A component for which no fold-free map is found, even after seams and untangling, is
-//!   [`Error::DegenerateChart`], never a folded map (`RefineMode::Off` and `Options::raw`
-//!   return the paper's map as it is).
+//!   still overlaps (or folds) it is split in two and each half flattened again, down to
+//!   single triangles if need be ([`CutReport::splits`]). The output is then valid, at the
+//!   price of more charts where a seam would have done.
+//! - With [`CutMode::Off`] nothing is cut or split: a component for which no fold-free map is
+//!   found is [`Error::DegenerateChart`], never a folded map (`RefineMode::Off` and
+//!   `Options::raw` return the paper's map as it is).
 //! - The multilevel eigen solve ([`Solver::Auto`] from 150,000 vertices) is built for mildly
 //!   curved charts; on strongly curved ones it does not converge, and the direct solve runs
 //!   after the failed attempt ([`ChartReport::eigen_fell_back`]).
