@@ -91,7 +91,11 @@ pub fn summary(name: &str, s: &Score) -> String {
         o.overlapping_pairs, o.boundary_intersections, o.boundary_edges
     );
     if !o.examples.is_empty() {
-        let list: Vec<String> = o.examples.iter().map(|(a, b)| format!("{a}/{b}")).collect();
+        let list: Vec<String> = o
+            .examples
+            .iter()
+            .map(|p| format!("{}/{}", p.first, p.second))
+            .collect();
         let _ = writeln!(out, "  e.g.       triangles {}", list.join(", "));
     }
     let _ = writeln!(
@@ -137,12 +141,17 @@ pub fn run(args: &MetricsArgs) -> Result<()> {
                 boundary_edges: s.overlap.boundary_edges,
                 tested_triangles: s.overlap.tested_triangles,
                 tolerance: s.overlap.tolerance,
-                examples: s.overlap.examples.iter().map(|&(a, b)| [a, b]).collect(),
+                examples: s
+                    .overlap
+                    .examples
+                    .iter()
+                    .map(|p| [p.first, p.second])
+                    .collect(),
                 boundary_examples: s
                     .overlap
                     .boundary_examples
                     .iter()
-                    .map(|&(a, b)| [a, b])
+                    .map(|p| [p.first, p.second])
                     .collect(),
             },
             timings_ms: MetricsTimingsJson {

@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 
-use alof_render::{CheckerOptions, LayoutOptions, Wireframe};
+use alof_render::{CheckerOptions, LayoutOptions, StretchScale, Wireframe};
 
 use crate::args::{RenderArgs, WireframeArg};
 use crate::error::BadInput;
@@ -18,7 +18,7 @@ use crate::pictures::{check_png, layout_format, title_of, uv_mesh, write_checker
 use crate::uvmap::{fan_triangles, read_uv_map};
 
 /// Parses `--range LO:HI`.
-fn parse_range(text: &str) -> Result<(f64, f64)> {
+fn parse_range(text: &str) -> Result<StretchScale> {
     let bad = || {
         BadInput(format!(
             "--range {text}: expected LO:HI with 0 < LO < HI, e.g. 1:2"
@@ -27,10 +27,7 @@ fn parse_range(text: &str) -> Result<(f64, f64)> {
     let (a, b) = text.split_once(':').ok_or_else(bad)?;
     let lo: f64 = a.trim().parse().map_err(|_| bad())?;
     let hi: f64 = b.trim().parse().map_err(|_| bad())?;
-    if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo) {
-        return Err(bad().into());
-    }
-    Ok((lo, hi))
+    StretchScale::new(lo, hi).ok_or_else(|| bad().into())
 }
 
 /// `alof render`.
@@ -76,12 +73,12 @@ pub fn run(args: &RenderArgs) -> Result<()> {
          --png PREFIX` draws the result directly)",
     )?;
     let read_ms = start.elapsed().as_secs_f64() * 1e3;
-    let (tris, uv_tris) = fan_triangles(&raw, &layer);
+    let fan = fan_triangles(&raw, &layer);
     let mesh = uv_mesh(
         &raw.positions,
-        &tris,
+        &fan.triangles,
         &layer.uv,
-        &uv_tris,
+        &fan.uv_triangles,
         &format!("reading {}", args.input.display()),
     )
     .with_context(|| format!("drawing {}", args.input.display()))?;
@@ -90,7 +87,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         args.input.display(),
         raw.positions.len(),
         raw.n_faces(),
-        tris.len(),
+        fan.triangles.len(),
         layer.uv.len()
     )];
     if let Some(p) = &args.layout {
@@ -109,8 +106,14 @@ mod tests {
 
     #[test]
     fn range_parsing() {
-        assert_eq!(parse_range("1:2").unwrap(), (1.0, 2.0));
-        assert_eq!(parse_range(" 0.5 : 4 ").unwrap(), (0.5, 4.0));
+        assert_eq!(
+            parse_range("1:2").unwrap(),
+            StretchScale { lo: 1.0, hi: 2.0 }
+        );
+        assert_eq!(
+            parse_range(" 0.5 : 4 ").unwrap(),
+            StretchScale { lo: 0.5, hi: 4.0 }
+        );
         for bad in ["2:1", "0:1", "1", "a:b", "1:inf", "-1:2"] {
             assert!(parse_range(bad).is_err(), "{bad}");
         }

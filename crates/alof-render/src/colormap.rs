@@ -47,10 +47,19 @@ impl StretchScale {
     }
 }
 
-/// Tick values for a log axis over [lo, hi], with their labels: "nice" linear steps (1, 2,
-/// 2.5 or 5 × 10ᵏ, about `target` ticks) when hi/lo < 10, else 1, 2, 5 × 10ᵏ. Every tick lies
-/// in [lo, hi]; the labels have as many decimals as the step needs.
-pub fn nice_ticks(lo: f64, hi: f64, target: usize) -> Vec<(f64, String)> {
+/// A tick of a colour bar ([`nice_ticks`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tick {
+    /// Where the tick stands, in the units of the scale (stretch values).
+    pub value: f64,
+    /// Its label: `value` with as many decimals as the ticks' step needs.
+    pub label: String,
+}
+
+/// Ticks for a log axis over [lo, hi], increasing: "nice" linear steps (1, 2, 2.5 or 5 × 10ᵏ,
+/// about `target` ticks) when hi/lo < 10, else 1, 2, 5 × 10ᵏ. Every tick lies in [lo, hi];
+/// the labels have as many decimals as the step needs.
+pub fn nice_ticks(lo: f64, hi: f64, target: usize) -> Vec<Tick> {
     if !(lo > 0.0 && hi > lo && hi.is_finite()) {
         return Vec::new();
     }
@@ -72,7 +81,10 @@ pub fn nice_ticks(lo: f64, hi: f64, target: usize) -> Vec<(f64, String)> {
         while k * step <= hi * (1.0 + 1e-12) && ticks.len() < 50 {
             let v = k * step;
             if inside(v) {
-                ticks.push((v, format!("{v:.decimals$}")));
+                ticks.push(Tick {
+                    value: v,
+                    label: format!("{v:.decimals$}"),
+                });
             }
             k += 1.0;
         }
@@ -89,7 +101,10 @@ pub fn nice_ticks(lo: f64, hi: f64, target: usize) -> Vec<(f64, String)> {
                 let v = m * base;
                 if inside(v) {
                     let decimals = (-e).max(0) as usize;
-                    ticks.push((v, format!("{v:.decimals$}")));
+                    ticks.push(Tick {
+                        value: v,
+                        label: format!("{v:.decimals$}"),
+                    });
                 }
             }
             e += 1;
@@ -133,16 +148,16 @@ mod tests {
     #[test]
     fn ticks_are_nice_and_inside() {
         let t = nice_ticks(1.0, 1.05, 5);
-        let labels: Vec<&str> = t.iter().map(|(_, s)| s.as_str()).collect();
+        let labels: Vec<&str> = t.iter().map(|t| t.label.as_str()).collect();
         assert_eq!(labels, ["1.00", "1.01", "1.02", "1.03", "1.04", "1.05"]);
         let t = nice_ticks(0.9, 3.7, 6);
-        let labels: Vec<&str> = t.iter().map(|(_, s)| s.as_str()).collect();
+        let labels: Vec<&str> = t.iter().map(|t| t.label.as_str()).collect();
         assert_eq!(labels, ["1.0", "1.5", "2.0", "2.5", "3.0", "3.5"]);
         let t = nice_ticks(0.8, 13000.0, 5);
-        let labels: Vec<&str> = t.iter().map(|(_, s)| s.as_str()).collect();
+        let labels: Vec<&str> = t.iter().map(|t| t.label.as_str()).collect();
         assert_eq!(labels[0], "1");
         assert!(labels.contains(&"10000") && labels.contains(&"5"));
-        assert!(t.iter().all(|(v, _)| (0.8..=13000.0).contains(v)));
+        assert!(t.iter().all(|t| (0.8..=13000.0).contains(&t.value)));
         assert!(nice_ticks(2.0, 1.0, 5).is_empty());
     }
 }

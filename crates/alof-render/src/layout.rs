@@ -76,9 +76,9 @@ pub struct LayoutOptions {
     /// Longer side of the UV plot in pixels, 64 to 8192 (default 1024). The picture adds the
     /// header above and the legend to the right.
     pub size: u32,
-    /// Stretch range (lo, hi) of the colour bar, 0 < lo < hi; `None` (default): from the data
-    /// (see the module documentation).
-    pub range: Option<(f64, f64)>,
+    /// Stretch range of the colour bar (its `lo` and `hi`, 0 < lo < hi, both finite); `None`
+    /// (default): from the data (see the module documentation).
+    pub range: Option<StretchScale>,
     /// Title line at the top (default: empty, no title line); cut to 120 characters.
     pub title: String,
     /// Wireframe (default [`Wireframe::Auto`]).
@@ -108,7 +108,7 @@ impl LayoutOptions {
     }
 
     /// Sets [`LayoutOptions::range`].
-    pub fn with_range(mut self, range: Option<(f64, f64)>) -> Self {
+    pub fn with_range(mut self, range: Option<StretchScale>) -> Self {
         self.range = range;
         self
     }
@@ -144,7 +144,7 @@ impl LayoutOptions {
                 self.supersample
             )));
         }
-        if let Some((lo, hi)) = self.range
+        if let Some(StretchScale { lo, hi }) = self.range
             && StretchScale::new(lo, hi).is_none()
         {
             return Err(RenderError::BadOption(format!(
@@ -361,9 +361,9 @@ impl Scene {
         let target = (h / 50).clamp(3, 8) as usize;
         let mut ticks: Vec<(i64, String)> = nice_ticks(scale.lo, scale.hi, target)
             .into_iter()
-            .map(|(v, label)| {
-                let y = top + h - 1 - ((h - 1) as f64 * scale.position(v)).round() as i64;
-                (y, label)
+            .map(|tick| {
+                let y = top + h - 1 - ((h - 1) as f64 * scale.position(tick.value)).round() as i64;
+                (y, tick.label)
             })
             .collect();
         // Ticks too close for their labels: keep every other one.
@@ -475,7 +475,7 @@ pub(crate) fn prepare(mesh: &UvMesh, opts: &LayoutOptions) -> Result<Scene, Rend
         fills.push(Some(fill));
     }
     let scale = match opts.range {
-        Some((a, b)) => StretchScale::new(a, b).ok_or_else(|| {
+        Some(StretchScale { lo: a, hi: b }) => StretchScale::new(a, b).ok_or_else(|| {
             RenderError::BadOption(format!("stretch range {a}:{b} is not usable"))
         })?,
         None => auto_scale(&mut values.clone()),
@@ -517,8 +517,8 @@ pub(crate) fn prepare(mesh: &UvMesh, opts: &LayoutOptions) -> Result<Scene, Rend
 
     // Edges: boundary, seams, wireframe.
     let welded = weld_uv_seams(mesh.triangles(), uv, uv_tris);
-    let (charts, labels) = uv_chart_labels(&welded);
-    let (mirrored_charts, _) = mirrored_charts(uv, &welded, charts, &labels);
+    let charts = uv_chart_labels(&welded);
+    let (mirrored_charts, _) = mirrored_charts(uv, &welded, charts.count, &charts.labels);
     let mut uv_edges: Vec<([u32; 2], [u32; 2], usize, usize)> = Vec::with_capacity(3 * n);
     let mut d3_edges: Vec<[u32; 2]> = Vec::with_capacity(3 * n);
     for t in (0..n).filter(|&t| finite[t]) {
@@ -583,7 +583,7 @@ pub(crate) fn prepare(mesh: &UvMesh, opts: &LayoutOptions) -> Result<Scene, Rend
         filled: tris.iter().filter(|t| t.fill != Fill::ZeroArea).count(),
         non_finite_uv,
         unmeasured,
-        charts,
+        charts: charts.count,
         mirrored_charts,
         boundary_edges: boundary.len(),
         seam_edges: seams.len(),
@@ -1029,8 +1029,11 @@ mod tests {
         for opts in [
             LayoutOptions::default().with_size(10),
             LayoutOptions::default().with_supersample(0),
-            LayoutOptions::default().with_range(Some((2.0, 1.0))),
-            LayoutOptions::default().with_range(Some((f64::NAN, 1.0))),
+            LayoutOptions::default().with_range(Some(StretchScale { lo: 2.0, hi: 1.0 })),
+            LayoutOptions::default().with_range(Some(StretchScale {
+                lo: f64::NAN,
+                hi: 1.0,
+            })),
         ] {
             assert!(matches!(
                 render_layout(&mesh, &opts),

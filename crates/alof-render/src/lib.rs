@@ -48,7 +48,7 @@ pub use checker::{
     BACK_TINT, CHECKER_DARK, CHECKER_LIGHT, CheckerOptions, CheckerRender, NO_UV_COLOR,
     render_checker,
 };
-pub use colormap::{StretchScale, nice_ticks, viridis};
+pub use colormap::{StretchScale, Tick, nice_ticks, viridis};
 pub use error::RenderError;
 pub use image::Image;
 pub use layout::{

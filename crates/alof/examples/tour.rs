@@ -60,17 +60,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         PointConstraint::new(3173, [0.8514, 0.4517]),
         PointConstraint::new(2594, [0.4964, 0.8183]),
     ]);
-    let (pinned, map) = parameterize_constrained(
+    let pinned = parameterize_constrained(
         &raw,
         &pins,
         &Options::default(),
         &ConstraintOptions::default(),
     )?;
-    println!(
-        "pinned L² {:.4}, flipped {}",
-        pinned.distortion.l2, pinned.distortion.flipped
-    );
-    for r in &map.residuals {
+    let d = &pinned.parameterization.distortion;
+    println!("pinned L² {:.4}, flipped {}", d.l2, d.flipped);
+    for r in &pinned.map.residuals {
         println!(
             "{} #{}: max residual {:.1e}",
             r.kind.as_str(),

@@ -6,9 +6,9 @@
 //! they print `SKIPPED` and pass, unless `ALOF_REQUIRE_MESHES=1`, where they fail.
 
 use alof::constraints::{
-    ConstraintError, ConstraintFile, ConstraintOptions, Constraints, LineConstraint, LinearRows,
-    Method, Parameterizer, PointConstraint, PreparedLinear, PreparedPins, SegmentConstraint,
-    parse_constraints, spread, write_constraints,
+    ConstrainedParameterization, ConstraintError, ConstraintFile, ConstraintOptions, Constraints,
+    LineConstraint, LinearRows, Method, Parameterizer, PointConstraint, PreparedLinear,
+    PreparedPins, SegmentConstraint, parse_constraints, spread, write_constraints,
 };
 use alof::geom::triangle_area_3d;
 use alof::io::RawMesh;
@@ -258,7 +258,10 @@ fn flat_mesh_with_three_pins_at_its_true_coordinates_comes_back_as_itself() {
         })
         .collect();
     let constraints = Constraints::from_points(pins);
-    let (result, map) = alof::constraints::parameterize_constrained(
+    let ConstrainedParameterization {
+        parameterization: result,
+        map,
+    } = alof::constraints::parameterize_constrained(
         &r,
         &constraints,
         &Options::default(),
@@ -440,7 +443,10 @@ fn segments_spread_vertices_by_arc_length() {
     constraints
         .points
         .push(PointConstraint::new(220, [0.0, 1.25]));
-    let (result, map) = alof::constraints::parameterize_constrained(
+    let ConstrainedParameterization {
+        parameterization: result,
+        map,
+    } = alof::constraints::parameterize_constrained(
         &raw(&mesh),
         &constraints,
         &Options::default(),
@@ -644,7 +650,10 @@ fn a_pin_on_a_split_pinched_vertex_pins_every_copy() {
         triangles,
     };
     let c = Constraints::from_points(vec![PointConstraint::new(8, [3.0, 3.0])]);
-    let (result, map) = alof::constraints::parameterize_constrained(
+    let ConstrainedParameterization {
+        parameterization: result,
+        map,
+    } = alof::constraints::parameterize_constrained(
         &raw(&mesh),
         &c,
         &Options::default(),
@@ -681,7 +690,10 @@ fn unconstrained_charts_are_placed_beside_the_constrained_ones() {
             })
             .collect(),
     );
-    let (result, map) = alof::constraints::parameterize_constrained(
+    let ConstrainedParameterization {
+        parameterization: result,
+        map,
+    } = alof::constraints::parameterize_constrained(
         &r,
         &c,
         &Options::default(),

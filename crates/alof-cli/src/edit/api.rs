@@ -412,10 +412,10 @@ fn check_magnitudes(c: &Constraints, mu: Option<f64>) -> Result<(), String> {
         }
     }
     for (k, l) in c.lines.iter().enumerate() {
-        if let Some((_, d)) = l.unit()
-            && big(d)
+        if let Some(unit) = l.unit()
+            && big(unit.offset)
         {
-            return refuse(format!("lines[{k}].offset"), d);
+            return refuse(format!("lines[{k}].offset"), unit.offset);
         }
     }
     for (k, s) in c.segments.iter().enumerate() {

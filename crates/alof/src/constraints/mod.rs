@@ -137,11 +137,13 @@ mod warning;
 pub use error::ConstraintError;
 pub use file::{ConstraintFile, FILE_VERSION, parse_constraints, write_constraints};
 pub use prepared::{
-    ChartOutcome, ConstrainedMap, Method, Parameterizer, Prepared, Residual,
-    parameterize_constrained,
+    ChartOutcome, ConstrainedMap, ConstrainedParameterization, Method, Parameterizer, Prepared,
+    Residual, parameterize_constrained,
 };
 pub use refine::{PIN_STIFFNESS, PinnedRefinement, PinnedStart};
-pub use spec::{ConstraintKind, Constraints, LineConstraint, PointConstraint, SegmentConstraint};
+pub use spec::{
+    ConstraintKind, Constraints, LineConstraint, PointConstraint, SegmentConstraint, UnitLine,
+};
 pub use warning::Warning;
 
 #[cfg(feature = "stages")]

@@ -18,7 +18,7 @@ use super::chart::ChartSystem;
 use super::linear::{LinearRows, PreparedLinear, gauge};
 use super::point::{PreparedPins, Similarity, fit_affine, spread};
 use super::refine::{PinnedRefinement, PinnedStart, refine_constrained};
-use super::spec::{ConstraintKind, Constraints, describe, validate_values};
+use super::spec::{ConstraintKind, Constraints, UnitLine, describe, validate_values};
 use super::{ConstraintError, ConstraintOptions, Warning};
 use crate::refine::slim::SoftRow;
 use crate::refine::{RefineMode, RefinePath, RefineReport};
@@ -572,7 +572,7 @@ fn parameters(sources: &[ParamSource], c: &Constraints) -> Vec<f64> {
                 let g = &c.segments[k];
                 [g.from[0], g.from[1], g.to[0], g.to[1]][i]
             }
-            ParamSource::Line(k) => c.lines[k].unit().map_or(f64::NAN, |(_, d)| d),
+            ParamSource::Line(k) => c.lines[k].unit().map_or(f64::NAN, |l| l.offset),
         })
         .collect()
 }
@@ -639,7 +639,7 @@ fn coupled_rows(
         }
     }
     for (k, locals) in lines {
-        let (normal, _) = c.lines[*k].unit().expect("validated");
+        let normal = c.lines[*k].unit().expect("validated").normal;
         let locals: Vec<usize> = locals.iter().map(|&l| l as usize).collect();
         rows.push_line(&locals, normal, c.lines[*k].weight);
         sources.push(ParamSource::Line(*k));
@@ -1143,7 +1143,10 @@ impl Prepared<'_> {
             });
         }
         for (k, l) in c.lines.iter().enumerate() {
-            let (a, d) = l.unit().expect("validated");
+            let UnitLine {
+                normal: a,
+                offset: d,
+            } = l.unit().expect("validated");
             let vals: Vec<f64> = l
                 .vertices
                 .iter()
@@ -1194,20 +1197,32 @@ impl Prepared<'_> {
     }
 }
 
+/// What [`parameterize_constrained`] returns: one constrained solve in two forms.
+#[derive(Clone, Debug)]
+pub struct ConstrainedParameterization {
+    /// The result in the pipeline's form, as [`crate::parameterize`] gives it: UVs in the
+    /// user's units, chart reports carrying the constrained distortion.
+    pub parameterization: Parameterization,
+    /// The constrained map, with its residuals, per-chart outcomes and warnings.
+    pub map: ConstrainedMap,
+}
+
 /// Cleans, flattens, prepares and solves in one call: the constrained counterpart of
-/// [`crate::parameterize`]. Returns the result in the pipeline's form (UVs in the user's
-/// units, chart reports carrying the constrained distortion) and the constrained map with
-/// its residuals and warnings.
+/// [`crate::parameterize`]. Returns the result in the pipeline's form and the constrained
+/// map with its residuals and warnings.
 pub fn parameterize_constrained(
     raw: &RawMesh,
     constraints: &Constraints,
     options: &Options,
     constraint_options: &ConstraintOptions,
-) -> Result<(Parameterization, ConstrainedMap), ConstraintError> {
+) -> Result<ConstrainedParameterization, ConstraintError> {
     let p = Parameterizer::new(raw, options)?;
     let prepared = p.prepare(constraints, constraint_options)?;
     let map = prepared.solve(constraints)?;
-    Ok((p.to_parameterization(&map), map))
+    Ok(ConstrainedParameterization {
+        parameterization: p.to_parameterization(&map),
+        map,
+    })
 }
 
 #[cfg(test)]

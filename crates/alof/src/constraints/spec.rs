@@ -64,16 +64,23 @@ impl LineConstraint {
         }
     }
 
-    /// The unit normal and offset (a/|a|, d/|a|); `None` if |a| is zero or not finite.
-    pub fn unit(&self) -> Option<([f64; 2], f64)> {
+    /// The line with a unit normal (a/|a|, d/|a|); `None` if |a| is zero or not finite.
+    pub fn unit(&self) -> Option<UnitLine> {
         let len = self.normal[0].hypot(self.normal[1]);
-        (len > 0.0 && len.is_finite()).then(|| {
-            (
-                [self.normal[0] / len, self.normal[1] / len],
-                self.offset / len,
-            )
+        (len > 0.0 && len.is_finite()).then(|| UnitLine {
+            normal: [self.normal[0] / len, self.normal[1] / len],
+            offset: self.offset / len,
         })
     }
+}
+
+/// A line n·t = d of the UV plane with |n| = 1 ([`LineConstraint::unit`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UnitLine {
+    /// The unit normal n.
+    pub normal: [f64; 2],
+    /// The offset d: the signed distance of the line from the origin along n (UV units).
+    pub offset: f64,
 }
 
 /// "These vertices are spread along the segment P → Q by arc length": vertex k of the chain
@@ -158,7 +165,7 @@ impl Constraints {
         }
         for (k, (a, b)) in self.lines.iter().zip(&other.lines).enumerate() {
             let same_dir = match (a.unit(), b.unit()) {
-                (Some((na, _)), Some((nb, _))) => na == nb,
+                (Some(la), Some(lb)) => la.normal == lb.normal,
                 _ => false,
             };
             if a.vertices != b.vertices || a.weight != b.weight || !same_dir {

@@ -55,10 +55,10 @@ mod tests;
 
 pub use live::{LiveFigures, LiveMetrics};
 pub use overlap::{
-    OverlapReport, boundary_crossings, mirrored_charts, overlaps, uv_chart_labels, uv_charts,
-    weld_uv_seams,
+    EdgePair, OverlapReport, TrianglePair, UvChartLabels, boundary_crossings, mirrored_charts,
+    overlaps, uv_chart_labels, uv_charts, weld_uv_seams,
 };
-pub use score::{UvMapScore, fan_triangles, score};
+pub use score::{FanTriangles, UvMapScore, fan_triangles, score};
 
 /// Relative tolerance for zero-area UV triangles: |A_uv| ≤ `ZERO_AREA_REL_TOL` · Σ|A_uv|.
 pub const ZERO_AREA_REL_TOL: f64 = 1e-14;

@@ -84,12 +84,32 @@ pub struct OverlapReport {
     pub tested_triangles: usize,
     /// The tolerance ε used, in UV units.
     pub tolerance: f64,
-    /// Up to [`MAX_EXAMPLES`] overlapping pairs `(t1, t2)`, `t1 < t2` (indices into
-    /// `uv_triangles`), the lexicographically smallest.
-    pub examples: Vec<(u32, u32)>,
-    /// Up to [`MAX_EXAMPLES`] crossing boundary edges, each as its two UV indices (smaller
-    /// first), the lexicographically smallest pairs.
-    pub boundary_examples: Vec<([u32; 2], [u32; 2])>,
+    /// Up to [`MAX_EXAMPLES`] overlapping pairs, the lexicographically smallest, in
+    /// increasing order.
+    pub examples: Vec<TrianglePair>,
+    /// Up to [`MAX_EXAMPLES`] pairs of crossing boundary edges, the lexicographically
+    /// smallest, in increasing order.
+    pub boundary_examples: Vec<EdgePair>,
+}
+
+/// Two UV triangles whose interiors overlap (an example of an [`OverlapReport`]); ordered
+/// as the pair (`first`, `second`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct TrianglePair {
+    /// The smaller triangle index (into `uv_triangles`).
+    pub first: u32,
+    /// The larger triangle index, `first < second`.
+    pub second: u32,
+}
+
+/// Two boundary edges of a UV map that cross (an example of an [`OverlapReport`]), each as
+/// its two UV indices, smaller first; ordered as the pair (`first`, `second`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct EdgePair {
+    /// The lexicographically smaller edge.
+    pub first: [u32; 2],
+    /// The larger edge, `first < second`.
+    pub second: [u32; 2],
 }
 
 /// Pairs found, with the smallest few kept as examples.
@@ -515,11 +535,18 @@ pub fn overlaps(uv: &[[f64; 2]], uv_triangles: &[[u32; 3]]) -> OverlapReport {
         boundary_edges: edges.len(),
         tested_triangles: active.len(),
         tolerance: eps,
-        examples: tri_hits.examples,
+        examples: tri_hits
+            .examples
+            .iter()
+            .map(|&(first, second)| TrianglePair { first, second })
+            .collect(),
         boundary_examples: seg_hits
             .examples
             .iter()
-            .map(|&(i, j)| (edges[i as usize], edges[j as usize]))
+            .map(|&(i, j)| EdgePair {
+                first: edges[i as usize],
+                second: edges[j as usize],
+            })
             .collect(),
     }
 }
@@ -528,12 +555,21 @@ pub fn overlaps(uv: &[[f64; 2]], uv_triangles: &[[u32; 3]]) -> OverlapReport {
 /// connected when they share a UV vertex index (so also when they share a UV edge).
 /// UV points that no triangle uses are not counted.
 pub fn uv_charts(uv_triangles: &[[u32; 3]]) -> usize {
-    uv_chart_labels(uv_triangles).0
+    uv_chart_labels(uv_triangles).count
 }
 
-/// The UV charts (see [`uv_charts`]): their number and, per triangle, its chart
-/// `0..number`, charts numbered in the order of their first triangle.
-pub fn uv_chart_labels(uv_triangles: &[[u32; 3]]) -> (usize, Vec<u32>) {
+/// The UV charts of a map ([`uv_chart_labels`]).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct UvChartLabels {
+    /// Number of charts (see [`uv_charts`]).
+    pub count: usize,
+    /// Per UV triangle, its chart `0..count`; charts are numbered in the order of their first
+    /// triangle.
+    pub labels: Vec<u32>,
+}
+
+/// The UV charts (see [`uv_charts`]): their number and, per triangle, its chart.
+pub fn uv_chart_labels(uv_triangles: &[[u32; 3]]) -> UvChartLabels {
     let n = uv_triangles
         .iter()
         .flatten()
@@ -559,7 +595,10 @@ pub fn uv_chart_labels(uv_triangles: &[[u32; 3]]) -> (usize, Vec<u32>) {
             label_of_root[r]
         })
         .collect();
-    (count as usize, labels)
+    UvChartLabels {
+        count: count as usize,
+        labels,
+    }
 }
 
 /// Charts that are mirror images: a chart is **mirrored** when its total signed UV area
@@ -663,6 +702,10 @@ pub fn weld_uv_seams(
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    fn pair(first: u32, second: u32) -> TrianglePair {
+        TrianglePair { first, second }
+    }
 
     /// A regular grid of `nx × ny` quads on [0, nx] × [0, ny], two triangles each.
     fn grid(nx: u32, ny: u32) -> (Vec<[f64; 2]>, Vec<[u32; 3]>) {
@@ -778,7 +821,7 @@ mod tests {
         let tris = vec![[0, 1, 2], [3, 5, 4]];
         let r = overlaps(&uv, &tris);
         assert_eq!(r.overlapping_pairs, 1);
-        assert_eq!(r.examples, vec![(0, 1)]);
+        assert_eq!(r.examples, vec![pair(0, 1)]);
         // Their boundaries cross at 6 points, but pairs of edges that cross are counted:
         // each edge of the star of David crosses two edges of the other triangle.
         assert_eq!(r.boundary_edges, 6);
@@ -836,7 +879,7 @@ mod tests {
         // 0 and 1 are congruent (other indices), 2 lies inside both; 1 is flipped.
         let r = overlaps(&uv, &[[0, 1, 2], [3, 5, 4], [6, 7, 8]]);
         assert_eq!(r.overlapping_pairs, 3);
-        assert_eq!(r.examples, vec![(0, 1), (0, 2), (1, 2)]);
+        assert_eq!(r.examples, vec![pair(0, 1), pair(0, 2), pair(1, 2)]);
         // The congruent triangles' boundaries coincide: collinear, not crossing.
         assert_eq!(r.boundary_intersections, 0);
     }
@@ -916,7 +959,7 @@ mod tests {
         assert!(tris.len() > 200_000);
         let r = overlaps(&uv, &tris);
         assert_eq!(r.overlapping_pairs, tris_a.len());
-        assert_eq!(r.examples[0], (0, tris_a.len() as u32));
+        assert_eq!(r.examples[0], pair(0, tris_a.len() as u32));
         assert_eq!(r.boundary_intersections, 0);
         assert_eq!(r.boundary_edges, 4 * (nx + ny) as usize);
         assert_eq!(uv_charts(&tris), 2);
@@ -982,9 +1025,12 @@ mod tests {
             [3.0, 0.0],
         ];
         let tris = [[0, 1, 2], [3, 4, 5], [1, 2, 0]];
-        let (n, labels) = uv_chart_labels(&tris);
-        assert_eq!((n, labels.clone()), (2, vec![0, 1, 0]));
-        assert_eq!(mirrored_charts(&uv, &tris, n, &labels), (1, 1));
+        let charts = uv_chart_labels(&tris);
+        assert_eq!((charts.count, charts.labels.clone()), (2, vec![0, 1, 0]));
+        assert_eq!(
+            mirrored_charts(&uv, &tris, charts.count, &charts.labels),
+            (1, 1)
+        );
     }
 
     #[test]

@@ -48,9 +48,19 @@ pub struct UvMapScore {
     pub time_overlap: Duration,
 }
 
-/// Fan-triangulates every face, returning (3D triangles, UV triangles), one pair per
-/// triangle: face `f` with corners c₀…c_{k−1} gives (c₀, c_j, c_{j+1}) for j = 1…k−2.
-pub fn fan_triangles(raw: &RawMesh, layer: &UvLayer) -> (Vec<[u32; 3]>, Vec<[u32; 3]>) {
+/// The fan triangulation of a polygon mesh and its UV layer ([`fan_triangles`]): the two
+/// lists have one entry per triangle, in the same order.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct FanTriangles {
+    /// The triangles as vertex indices (into the mesh's positions).
+    pub triangles: Vec<[u32; 3]>,
+    /// The same triangles as UV indices (into the layer's `uv`).
+    pub uv_triangles: Vec<[u32; 3]>,
+}
+
+/// Fan-triangulates every face, in 3D and in UV alike: face `f` with corners c₀…c_{k−1}
+/// gives (c₀, c_j, c_{j+1}) for j = 1…k−2, the faces in order.
+pub fn fan_triangles(raw: &RawMesh, layer: &UvLayer) -> FanTriangles {
     let n = raw.face_indices.len().saturating_sub(2 * raw.n_faces());
     let mut tris = Vec::with_capacity(n);
     let mut uv_tris = Vec::with_capacity(n);
@@ -63,21 +73,27 @@ pub fn fan_triangles(raw: &RawMesh, layer: &UvLayer) -> (Vec<[u32; 3]>, Vec<[u32
             uv_tris.push([t[0], t[j], t[j + 1]]);
         }
     }
-    (tris, uv_tris)
+    FanTriangles {
+        triangles: tris,
+        uv_triangles: uv_tris,
+    }
 }
 
 /// Scores the UV map `layer` of `raw` (see the module documentation).
 pub fn score(raw: &RawMesh, layer: &UvLayer) -> UvMapScore {
-    let (tris, uv_tris) = fan_triangles(raw, layer);
+    let FanTriangles {
+        triangles: tris,
+        uv_triangles: uv_tris,
+    } = fan_triangles(raw, layer);
     let start = Instant::now();
     let distortion = distortion(&raw.positions, &tris, &layer.uv, &uv_tris);
     let time_distortion = start.elapsed();
     let start = Instant::now();
     let welded = weld_uv_seams(&tris, &layer.uv, &uv_tris);
     let overlap = overlaps(&layer.uv, &welded);
-    let (charts, labels) = uv_chart_labels(&welded);
+    let charts = uv_chart_labels(&welded);
     let (mirrored_charts, mirrored_triangles) =
-        mirrored_charts(&layer.uv, &welded, charts, &labels);
+        mirrored_charts(&layer.uv, &welded, charts.count, &charts.labels);
     let time_overlap = start.elapsed();
     UvMapScore {
         vertices: raw.positions.len(),
@@ -86,7 +102,7 @@ pub fn score(raw: &RawMesh, layer: &UvLayer) -> UvMapScore {
         uv_points: layer.uv.len(),
         distortion,
         overlap,
-        charts,
+        charts: charts.count,
         mirrored_charts,
         mirrored_triangles,
         time_distortion,
@@ -109,8 +125,11 @@ mod tests {
             uv: vec![[0.0; 2]; 7],
             face_uv_indices: vec![10, 11, 12, 13, 14, 15, 16],
         };
-        let (t, u) = fan_triangles(&raw, &layer);
-        assert_eq!(t, vec![[0, 1, 2], [0, 2, 3], [1, 4, 2]]);
-        assert_eq!(u, vec![[10, 11, 12], [10, 12, 13], [14, 15, 16]]);
+        let fan = fan_triangles(&raw, &layer);
+        assert_eq!(fan.triangles, vec![[0, 1, 2], [0, 2, 3], [1, 4, 2]]);
+        assert_eq!(
+            fan.uv_triangles,
+            vec![[10, 11, 12], [10, 12, 13], [14, 15, 16]]
+        );
     }
 }

@@ -313,15 +313,15 @@ fn overlap_region(piece: &Piece, options: &Options) -> Option<Vec<bool>> {
         return None;
     }
     let mut target = vec![false; piece.mesh.n_vertices()];
-    for &(a, b) in &report.overlaps.examples {
-        for t in [a, b] {
+    for pair in &report.overlaps.examples {
+        for t in [pair.first, pair.second] {
             for v in piece.mesh.triangles[t as usize] {
                 target[v as usize] = true;
             }
         }
     }
-    for (p, q) in &report.overlaps.boundary_examples {
-        for &v in p.iter().chain(q) {
+    for pair in &report.overlaps.boundary_examples {
+        for &v in pair.first.iter().chain(&pair.second) {
             target[v as usize] = true;
         }
     }
