@@ -331,8 +331,7 @@ mod tests {
 
     /// Twice the signed area of a triangle's projection on z = 0.
     fn area2(p: &[[f64; 3]], t: [u32; 3]) -> f64 {
-        let [a, b, c] = t.map(|i| p[i as usize]);
-        (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+        alof::geom::twice_signed_area_uv(&t.map(|i| [p[i as usize][0], p[i as usize][1]]))
     }
 
     #[test]

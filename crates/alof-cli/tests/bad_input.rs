@@ -18,6 +18,8 @@ const OLD_OUTPUT: &[u8] = b"# an earlier result that a failed run must not touch
 
 mod cli_common;
 
+use alof::shapes::SplitMix64;
+
 /// A fresh scratch folder for one test.
 fn scratch(test: &str) -> PathBuf {
     cli_common::scratch("bad-input", test)
@@ -314,16 +316,8 @@ fn flate_gzip(data: &[u8]) -> Vec<u8> {
 fn random_bytes() {
     let dir = scratch("random");
     // SplitMix64 bytes, fixed seed.
-    let mut state = 0x1234_5678_u64;
-    let bytes: Vec<u8> = (0..4096)
-        .map(|_| {
-            state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = state;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            (z ^ (z >> 31)) as u8
-        })
-        .collect();
+    let mut rng = SplitMix64::new(0x1234_5678);
+    let bytes: Vec<u8> = (0..4096).map(|_| rng.next_u64() as u8).collect();
     for name in [
         "random.obj",
         "random.off",

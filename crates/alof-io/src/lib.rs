@@ -61,6 +61,8 @@ mod ply;
 mod raw;
 mod source;
 mod stl;
+#[cfg(test)]
+mod test_support;
 mod text;
 mod write;
 

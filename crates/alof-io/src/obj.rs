@@ -319,22 +319,14 @@ fn resolve(i: i64, defined: usize, max: &mut MaxIndex, line_no: usize, what: &st
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_support::{checked_mesh, expect_error, faces};
 
     fn mesh(src: &str) -> RawMesh {
-        let (m, _) = parse(src.as_bytes(), false).unwrap_or_else(|e| panic!("{e:?}"));
-        m.check_invariants().unwrap();
-        m
+        checked_mesh(parse(src.as_bytes(), false).map(|(m, _)| m))
     }
 
     fn err(src: &str) -> ParseError {
-        match parse(src.as_bytes(), true) {
-            Ok(_) => panic!("expected an error for {src:?}"),
-            Err(e) => e,
-        }
-    }
-
-    fn faces(m: &RawMesh) -> Vec<Vec<u32>> {
-        (0..m.n_faces()).map(|f| m.face(f).to_vec()).collect()
+        expect_error(src.as_bytes(), parse(src.as_bytes(), true))
     }
 
     const SQUARE: &str = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n";

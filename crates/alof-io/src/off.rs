@@ -452,19 +452,14 @@ fn parse_binary_layout(
 mod tests {
     use super::*;
     use crate::error::Location;
+    use crate::test_support::{checked_mesh, expect_error, faces};
 
     fn mesh(src: &[u8]) -> RawMesh {
-        let m = parse(src).unwrap_or_else(|e| panic!("{e:?}"));
-        m.check_invariants().unwrap();
-        m
+        checked_mesh(parse(src))
     }
 
     fn err(src: &[u8]) -> ParseError {
-        parse(src).expect_err("expected an error")
-    }
-
-    fn faces(m: &RawMesh) -> Vec<Vec<u32>> {
-        (0..m.n_faces()).map(|f| m.face(f).to_vec()).collect()
+        expect_error(src, parse(src))
     }
 
     const QUAD: &str = "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n4 0 1 2 3\n";

@@ -697,19 +697,14 @@ fn push_strips(mesh: &mut RawMesh, list: &[i64]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_support::{checked_mesh, expect_error, faces};
 
     fn mesh(src: &[u8]) -> RawMesh {
-        let m = parse(src).unwrap_or_else(|e| panic!("{e:?}"));
-        m.check_invariants().unwrap();
-        m
+        checked_mesh(parse(src))
     }
 
     fn err(src: &[u8]) -> ParseError {
-        parse(src).expect_err("expected an error")
-    }
-
-    fn faces(m: &RawMesh) -> Vec<Vec<u32>> {
-        (0..m.n_faces()).map(|f| m.face(f).to_vec()).collect()
+        expect_error(src, parse(src))
     }
 
     const ASCII: &str = "ply\nformat ascii 1.0\ncomment made by hand\nobj_info x\n\

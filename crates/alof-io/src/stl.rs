@@ -282,19 +282,14 @@ impl Hasher for KeyHasher {
 mod tests {
     use super::*;
     use crate::error::Location;
+    use crate::test_support::{checked_mesh, expect_error, faces};
 
     fn mesh(src: &[u8]) -> RawMesh {
-        let m = parse(src).unwrap_or_else(|e| panic!("{e:?}"));
-        m.check_invariants().unwrap();
-        m
+        checked_mesh(parse(src))
     }
 
     fn err(src: &[u8]) -> ParseError {
-        parse(src).expect_err("expected an error")
-    }
-
-    fn faces(m: &RawMesh) -> Vec<Vec<u32>> {
-        (0..m.n_faces()).map(|f| m.face(f).to_vec()).collect()
+        expect_error(src, parse(src))
     }
 
     const ASCII: &str = "solid square\n  facet normal 0 0 1\n    outer loop\n      vertex 0 0 0\n      vertex 1 0 0\n      vertex 1 1 0\n    endloop\n  endfacet\n\

@@ -679,9 +679,7 @@ mod tests {
             );
             let sq = project(q);
             // Screen-space barycentrics of the projected point.
-            let area = |a: [f64; 2], b: [f64; 2], c: [f64; 2]| {
-                (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])
-            };
+            let area = |a, b, c| alof::geom::twice_signed_area_uv(&[a, b, c]);
             let total = area(s[0], s[1], s[2]);
             let b = [
                 area(sq, s[1], s[2]) / total,

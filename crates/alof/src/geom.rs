@@ -77,7 +77,7 @@ pub fn triangle_area_3d(p: [[f64; 3]; 3]) -> f64 {
 /// Twice the signed area of a UV triangle, (q₁ − q₀) × (q₂ − q₀) (positive =
 /// counter-clockwise).
 #[inline]
-pub(crate) fn twice_signed_area_uv(q: &[[f64; 2]; 3]) -> f64 {
+pub fn twice_signed_area_uv(q: &[[f64; 2]; 3]) -> f64 {
     cross2(sub2(q[1], q[0]), sub2(q[2], q[0]))
 }
 

@@ -9,6 +9,7 @@ use std::time::Instant;
 use alof::Error;
 use alof::io::{RawMesh, read_path};
 use alof::mesh::{CleanMesh, CleanOptions, TriMesh, clean, split_components};
+use alof::shapes::SplitMix64;
 
 mod common;
 
@@ -273,12 +274,9 @@ fn clean_one_million_triangles_timing() {
         }
     }
     // Shuffle deterministically (a real file is not in grid order).
-    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut rng = SplitMix64::new(0x2545_f491_4f6c_dd1d);
     for k in (1..tris.len()).rev() {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        tris.swap(k, (state % (k as u64 + 1)) as usize);
+        tris.swap(k, (rng.next_u64() % (k as u64 + 1)) as usize);
     }
     let raw = RawMesh::from_triangles(positions, &tris);
     for _ in 0..3 {

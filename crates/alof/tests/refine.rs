@@ -1,6 +1,7 @@
 //! Fold-free refinement: folded starts come out fold-free, the line search never inverts a
 //! triangle, the energy decreases monotonically, developable patches reach isometry.
 
+use alof::geom::twice_signed_area_uv;
 use alof::io::RawMesh;
 use alof::mesh::{Topology, TriMesh};
 use alof::metrics::distortion;
@@ -13,10 +14,7 @@ use proptest::prelude::*;
 fn signed_areas(triangles: &[[u32; 3]], uv: &[[f64; 2]]) -> Vec<f64> {
     triangles
         .iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|v| uv[v as usize]);
-            (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])
-        })
+        .map(|t| twice_signed_area_uv(&t.map(|v| uv[v as usize])))
         .collect()
 }
 

@@ -116,6 +116,7 @@ mod tests {
     use super::*;
     use crate::align::sparse::{mean_diagonal, symmetric_matvec, symmetric_to_dense};
     use crate::mesh::TriMesh;
+    use crate::rng::SplitMix64;
     use crate::shapes::{cone_patch, flat_irregular, spherical_cap};
 
     fn build(mesh: &TriMesh) -> (Patches, Topology, SparseColMat<u32, f64>) {
@@ -123,13 +124,6 @@ mod tests {
         let patches = Patches::build(mesh, &topo);
         let b = assemble(&patches, &topo);
         (patches, topo, b)
-    }
-
-    fn lcg(seed: &mut u64) -> f64 {
-        *seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (*seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
     }
 
     /// ‖(X − x_0 𝟏ᵀ) − L Q‖²_F minimised over L by the normal equations (independent of the
@@ -166,9 +160,9 @@ mod tests {
         // Σ_i ω_i ‖T S_i W_i‖²_F (computed patch by patch by least squares) = tr(T B Tᵀ).
         let mesh = spherical_cap(1.0, 1.2, 8);
         let (patches, _, b) = build(&mesh);
-        let mut seed = 7;
+        let mut rng = SplitMix64::new(7);
         let t: Vec<[f64; 2]> = (0..mesh.n_vertices())
-            .map(|_| [lcg(&mut seed), lcg(&mut seed)])
+            .map(|_| [rng.range(-0.5, 0.5), rng.range(-0.5, 0.5)])
             .collect();
         let mut direct = 0.0;
         for i in 0..patches.len() {

@@ -24,6 +24,7 @@ pub mod handles;
 use graph::{EdgeGraph, NONE, dijkstra};
 
 use crate::dsu::Dsu;
+use crate::geom::signed_area_uv;
 use crate::mesh::TriMesh;
 
 /// When to cut a component open.
@@ -182,10 +183,7 @@ pub fn outer_seam(
 /// outer loop helps. `None` when the Tutte solve itself fails.
 pub fn tutte_collapsed(mesh: &TriMesh, loops: &[Vec<u32>]) -> Option<Vec<bool>> {
     let uv = crate::refine::tutte::tutte_embedding(&mesh.positions, &mesh.triangles, loops).ok()?;
-    let area = |t: &[u32; 3]| {
-        let [a, b, c] = t.map(|v| uv[v as usize]);
-        0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
-    };
+    let area = |t: &[u32; 3]| signed_area_uv(t.map(|v| uv[v as usize]));
     let total: f64 = mesh.triangles.iter().map(|t| area(t).abs()).sum();
     let tol = crate::metrics::ZERO_AREA_REL_TOL * total;
     let mut collapsed = vec![false; mesh.n_vertices()];

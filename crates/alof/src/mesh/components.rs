@@ -4,8 +4,8 @@
 //! also vertex-connected components, and every vertex belongs to exactly one component.
 
 use crate::dsu::Dsu;
-use crate::mesh::TriMesh;
 use crate::mesh::clean::{Edges, he_id};
+use crate::mesh::{TriMesh, VertexTriangles};
 
 /// One connected piece of a mesh, re-indexed locally.
 #[derive(Clone, Debug, PartialEq)]
@@ -74,24 +74,13 @@ pub fn split_components(mesh: &TriMesh) -> Vec<Component> {
 
     // Each component's vertices, increasing: walk the vertices in order through a CSR of
     // their triangles' components, counting each (component, vertex) pair once.
-    let mut v_start = vec![0usize; n_v + 1];
-    for tri in &mesh.triangles {
-        for &v in tri {
-            v_start[v as usize + 1] += 1;
-        }
+    let VertexTriangles {
+        offsets: v_start,
+        triangles: mut v_comps,
+    } = VertexTriangles::build(mesh);
+    for t in &mut v_comps {
+        *t = comp[*t as usize];
     }
-    for v in 0..n_v {
-        v_start[v + 1] += v_start[v];
-    }
-    let mut fill = v_start.clone();
-    let mut v_comps = vec![0u32; 3 * n_t];
-    for (tri, &c) in mesh.triangles.iter().zip(&comp) {
-        for &v in tri {
-            v_comps[fill[v as usize]] = c;
-            fill[v as usize] += 1;
-        }
-    }
-    drop(fill);
     let mut last_vertex = vec![usize::MAX; n_c];
     let mut vert_start = vec![0usize; n_c + 1];
     for v in 0..n_v {

@@ -43,3 +43,42 @@ impl TriMesh {
         ]
     }
 }
+
+/// The triangles around every vertex (a CSR): the triangles of vertex `v` are
+/// `triangles[offsets[v]..offsets[v + 1]]`, in increasing order.
+pub(crate) struct VertexTriangles {
+    /// `n_vertices + 1` offsets into `triangles`.
+    pub offsets: Vec<usize>,
+    /// Triangle indices, grouped by vertex (a triangle once per corner).
+    pub triangles: Vec<u32>,
+}
+
+impl VertexTriangles {
+    /// The triangles around each vertex of `mesh` (counting sort over the corners).
+    pub fn build(mesh: &TriMesh) -> VertexTriangles {
+        let n = mesh.n_vertices();
+        let mut offsets = vec![0usize; n + 1];
+        for tri in &mesh.triangles {
+            for &v in tri {
+                offsets[v as usize + 1] += 1;
+            }
+        }
+        for v in 0..n {
+            offsets[v + 1] += offsets[v];
+        }
+        let mut fill = offsets.clone();
+        let mut triangles = vec![0u32; offsets[n]];
+        for (t, tri) in mesh.triangles.iter().enumerate() {
+            for &v in tri {
+                triangles[fill[v as usize]] = t as u32;
+                fill[v as usize] += 1;
+            }
+        }
+        VertexTriangles { offsets, triangles }
+    }
+
+    /// The triangles of vertex `v`, increasing.
+    pub fn of(&self, v: usize) -> &[u32] {
+        &self.triangles[self.offsets[v]..self.offsets[v + 1]]
+    }
+}

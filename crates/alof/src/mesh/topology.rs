@@ -11,7 +11,7 @@
 //!   surface on its left; every boundary vertex is in exactly one loop.
 
 use crate::Error;
-use crate::mesh::TriMesh;
+use crate::mesh::{TriMesh, VertexTriangles};
 
 /// Ordered 1-rings and boundary loops of an oriented manifold triangle mesh.
 ///
@@ -32,35 +32,17 @@ impl Topology {
     /// per vertex (cleaning guarantees that it is).
     pub fn build(mesh: &TriMesh) -> Result<Topology, Error> {
         let n = mesh.n_vertices();
-        // CSR of vertex -> incident triangles.
-        let mut count = vec![0u32; n + 1];
-        for tri in &mesh.triangles {
-            for &v in tri {
-                count[v as usize + 1] += 1;
-            }
-        }
-        for i in 0..n {
-            count[i + 1] += count[i];
-        }
-        let tri_offsets = count.clone();
-        let mut fill = count;
-        let mut vert_tris = vec![0u32; tri_offsets[n] as usize];
-        for (t, tri) in mesh.triangles.iter().enumerate() {
-            for &v in tri {
-                vert_tris[fill[v as usize] as usize] = t as u32;
-                fill[v as usize] += 1;
-            }
-        }
+        let vert_tris = VertexTriangles::build(mesh);
 
         let mut ring_offsets = Vec::with_capacity(n + 1);
         ring_offsets.push(0u32);
-        let mut ring = Vec::with_capacity(tri_offsets[n] as usize + n);
-        let mut boundary = vec![false; n];
+        let mut ring = Vec::with_capacity(vert_tris.triangles.len() + n);
+        let mut boundary = Vec::with_capacity(n);
         // Link edges (next -> prev) of the triangles around one vertex.
         let mut links: Vec<(u32, u32)> = Vec::new();
         for v in 0..n {
             links.clear();
-            for &t in &vert_tris[tri_offsets[v] as usize..tri_offsets[v + 1] as usize] {
+            for &t in vert_tris.of(v) {
                 let tri = mesh.triangles[t as usize];
                 let k = tri
                     .iter()
@@ -127,7 +109,7 @@ impl Topology {
             if !is_boundary {
                 ring.pop(); // the closing repeat of ring[first]
             }
-            boundary[v] = is_boundary;
+            boundary.push(is_boundary);
             ring_offsets.push(ring.len() as u32);
         }
 

@@ -29,6 +29,7 @@ use spade::{
 };
 
 use super::energy::Frames;
+use crate::geom::twice_signed_area_uv;
 
 /// Frame points per side of the square frame.
 const FRAME_POINTS_PER_SIDE: usize = 5;
@@ -111,10 +112,9 @@ impl Scaffold {
                 self.extra[v as usize - n]
             }
         };
-        self.triangles.iter().all(|t| {
-            let [a, b, c] = t.map(pos);
-            (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]) > 0.0
-        })
+        self.triangles
+            .iter()
+            .all(|t| twice_signed_area_uv(&t.map(pos)) > 0.0)
     }
 
     /// [`Scaffold::build`] with or without the rounding of the coordinates.

@@ -288,8 +288,7 @@ mod tests {
     }
 
     fn signed_area(uv: &[[f64; 2]], t: &[u32; 3]) -> f64 {
-        let [a, b, c] = t.map(|v| uv[v as usize]);
-        0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
+        crate::geom::signed_area_uv(t.map(|v| uv[v as usize]))
     }
 
     #[test]
