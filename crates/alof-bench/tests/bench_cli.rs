@@ -5,24 +5,15 @@
 //! the folder is missing: the build script sets `cfg(no_shared_meshes)` then (and fails with
 //! `ALOF_REQUIRE_MESHES=1`).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
-use std::sync::atomic::{AtomicUsize, Ordering};
+
+#[path = "../../alof-io/tests/paths/mod.rs"]
+mod paths;
+
+use paths::{scratch, shared_meshes};
 
 const ALOF_BENCH: &str = env!("CARGO_BIN_EXE_alof-bench");
-
-/// A fresh, empty scratch folder for one test.
-fn scratch(test: &str) -> PathBuf {
-    static COUNTER: AtomicUsize = AtomicUsize::new(0);
-    let dir = std::env::temp_dir().join(format!(
-        "alof-bench-cli-{}-{test}-{}",
-        std::process::id(),
-        COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
@@ -234,10 +225,7 @@ fn bench_peers_scores_alof_like_alof_metrics() {
 #[test]
 #[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
 fn bench_peers_on_a_shared_mesh() {
-    let meshes = PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/meshes"
-    ));
+    let meshes = shared_meshes();
     let dir = scratch("peers-shared");
     let md = peers(&dir, &meshes, "face_holes.off");
     assert!(md.contains("| face_holes.off |"), "{md}");

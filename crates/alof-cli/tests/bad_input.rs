@@ -19,11 +19,7 @@ const OLD_OUTPUT: &[u8] = b"# an earlier result that a failed run must not touch
 mod cli_common;
 
 use alof::shapes::SplitMix64;
-
-/// A fresh scratch folder for one test.
-fn scratch(test: &str) -> PathBuf {
-    cli_common::scratch("bad-input", test)
-}
+use cli_common::scratch;
 
 /// Runs a command, killing it (and failing the test) after [`TIME_LIMIT`].
 fn run_limited(mut command: Command, what: &str) -> Output {

@@ -371,7 +371,7 @@ fn save_writes_obj_and_constraints_that_flatten_reads_back() {
     assert_eq!(file.constraints, sent);
     // `alof flatten --constraints` gives the same map as the editor saved.
     let again = dir.join("again.obj");
-    let st = Command::new(env!("CARGO_BIN_EXE_alof"))
+    let st = Command::new(ALOF)
         .args(["flatten", mesh.to_str().unwrap(), "--constraints"])
         .arg(&cons)
         .arg("-o")
@@ -463,7 +463,7 @@ fn starts_from_a_constraints_file_and_listens_on_loopback_only() {
     }
     drop(ed);
     // Bad starts exit 1 before serving: a missing output folder, a bad constraints file.
-    let bad = Command::new(env!("CARGO_BIN_EXE_alof"))
+    let bad = Command::new(ALOF)
         .args([
             "edit",
             mesh.to_str().unwrap(),
@@ -479,7 +479,7 @@ fn starts_from_a_constraints_file_and_listens_on_loopback_only() {
         r#"{"version": 1, "points": [{"vertex": 99999999, "uv": [0, 0]}]}"#,
     )
     .unwrap();
-    let bad = Command::new(env!("CARGO_BIN_EXE_alof"))
+    let bad = Command::new(ALOF)
         .args(["edit", mesh.to_str().unwrap(), "--constraints"])
         .arg(&cons)
         .arg("-o")

@@ -1,31 +1,14 @@
 //! `alof edit` builds its charts with the same pipeline as `alof flatten`: a closed mesh with
 //! handles is cut open (it was refused before), and so is the OBJ that `flatten` wrote for it.
+//!
+//! The test needs the shared meshes (`../shared/meshes` beside the repository) and is ignored
+//! when the folder is missing (see `cli_common::shared_meshes`).
 
 mod editor_common;
 
-use std::path::PathBuf;
 use std::process::Command;
 
 use editor_common::*;
-
-/// `../shared/meshes/NAME`, or `None` (with a visible message) where the corpus is missing
-/// and `ALOF_REQUIRE_MESHES` does not demand it.
-fn shared_mesh(name: &str) -> Option<PathBuf> {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/meshes")
-        .join(name);
-    if path.exists() {
-        return Some(path);
-    }
-    if std::env::var_os("ALOF_REQUIRE_MESHES").is_some() {
-        panic!(
-            "ALOF_REQUIRE_MESHES is set but {} is missing",
-            path.display()
-        );
-    }
-    eprintln!("SKIPPED: {} is missing", path.display());
-    None
-}
 
 /// The editor's mesh and state: every UV finite, one per vertex of the cut mesh.
 fn check_session(editor: &Editor) -> (u64, u64) {
@@ -42,10 +25,9 @@ fn check_session(editor: &Editor) -> (u64, u64) {
 }
 
 #[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
 fn opens_a_closed_mesh_with_handles_and_its_own_flatten_output() {
-    let Some(mesh) = shared_mesh("42400-IDGH.stl") else {
-        return;
-    };
+    let mesh = shared_meshes().join("42400-IDGH.stl");
     // The closed genus-10 mesh: cut open (seam vertices added), every vertex mapped.
     let editor = Editor::start(&mesh, &[]);
     let (input, vertices) = check_session(&editor);
@@ -58,7 +40,7 @@ fn opens_a_closed_mesh_with_handles_and_its_own_flatten_output() {
     // The OBJ that `alof flatten` writes for it has the same closed surface (its `v`/`f`).
     let dir = scratch("editor_closed");
     let out = dir.join("idgh.obj");
-    let status = Command::new(env!("CARGO_BIN_EXE_alof"))
+    let status = Command::new(ALOF)
         .args(["flatten", "-q", "-o"])
         .arg(&out)
         .arg(&mesh)

@@ -4,17 +4,12 @@
 //! folder is missing (see `cli_common::shared_meshes`).
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde_json::Value;
 
 mod cli_common;
-use cli_common::{alof, ok, shared_meshes};
-
-/// A fresh scratch folder for one test.
-fn scratch(test: &str) -> PathBuf {
-    cli_common::scratch("metrics-cli", test)
-}
+use cli_common::{alof, ok, scratch, shared_meshes};
 
 fn json(path: &Path) -> Value {
     serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()

@@ -2,18 +2,13 @@
 //! output) is refused and the input left as it was; an output folder that is missing, not a
 //! folder or refuses new files fails before the input is read; `--json -` is stdout.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Output;
 
 use serde_json::Value;
 
 mod cli_common;
-use cli_common::{alof, alof_in, ok};
-
-/// A fresh scratch folder for one test.
-fn scratch(test: &str) -> PathBuf {
-    cli_common::scratch("output-paths", test)
-}
+use cli_common::{alof, alof_in, ok, scratch};
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()

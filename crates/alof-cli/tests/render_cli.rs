@@ -5,7 +5,7 @@
 //! folder is missing (see `cli_common::shared_meshes`).
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Output;
 
 use alof_render::{
@@ -13,12 +13,7 @@ use alof_render::{
 };
 
 mod cli_common;
-use cli_common::{alof, ok, shared_meshes};
-
-/// A fresh scratch folder for one test.
-fn scratch(test: &str) -> PathBuf {
-    cli_common::scratch("render-cli", test)
-}
+use cli_common::{alof, ok, scratch, shared_meshes};
 
 fn fails_with(out: Output, code: i32, message: &str) {
     let stderr = String::from_utf8_lossy(&out.stderr);

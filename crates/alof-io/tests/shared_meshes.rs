@@ -1,50 +1,17 @@
 //! Reads every mesh of the shared test folder and checks its vertex and face counts against the
 //! table of its MANIFEST.md (for STL, V counts vertices after welding equal coordinates).
+//!
+//! The folder is `../shared/meshes` beside the repository. Where it is missing the tests are
+//! ignored (see `paths::shared_meshes`).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
 use alof_io::{RawMesh, read_obj_with_uv, read_path};
 
-const MESHES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/meshes");
+mod paths;
 
-/// The shared mesh folder, or `None` (after a visible `SKIPPED` line) when it is missing.
-fn meshes_dir() -> Option<PathBuf> {
-    find_meshes(Path::new(MESHES))
-}
-
-/// `dir` if it exists; otherwise prints `SKIPPED: ../shared/meshes not found` to stderr and
-/// returns `None`, unless `ALOF_REQUIRE_MESHES=1` is set: then a missing folder fails the test.
-fn find_meshes(dir: &Path) -> Option<PathBuf> {
-    if dir.is_dir() {
-        return Some(dir.to_path_buf());
-    }
-    if std::env::var("ALOF_REQUIRE_MESHES").is_ok_and(|v| v == "1") {
-        panic!(
-            "ALOF_REQUIRE_MESHES=1 but the shared meshes folder {} is missing",
-            dir.display()
-        );
-    }
-    eprintln!(
-        "SKIPPED: ../shared/meshes not found (looked for {})",
-        dir.display()
-    );
-    None
-}
-
-#[test]
-fn a_missing_folder_is_skipped_unless_required() {
-    let required = std::env::var("ALOF_REQUIRE_MESHES").is_ok_and(|v| v == "1");
-    let result = std::panic::catch_unwind(|| find_meshes(Path::new("/nonexistent/shared/meshes")));
-    if required {
-        assert!(
-            result.is_err(),
-            "ALOF_REQUIRE_MESHES=1 must make a missing folder fail"
-        );
-    } else {
-        assert_eq!(result.ok(), Some(None));
-    }
-}
+use paths::shared_meshes;
 
 /// (file, V, F, polygon size of every face)
 const EXPECTED: &[(&str, usize, usize, usize)] = &[
@@ -80,8 +47,9 @@ fn read(dir: &Path, name: &str) -> RawMesh {
 }
 
 #[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
 fn every_shared_mesh_has_the_manifest_counts() {
-    let Some(dir) = meshes_dir() else { return };
+    let dir = shared_meshes();
     for &(name, v, f, poly) in EXPECTED {
         let mesh = read(&dir, name);
         assert_eq!(
@@ -101,8 +69,9 @@ fn every_shared_mesh_has_the_manifest_counts() {
 }
 
 #[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
 fn every_mesh_file_in_the_folder_is_covered() {
-    let Some(dir) = meshes_dir() else { return };
+    let dir = shared_meshes();
     let mut names: Vec<String> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -115,8 +84,9 @@ fn every_mesh_file_in_the_folder_is_covered() {
 }
 
 #[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
 fn uv_layers_of_the_shared_obj_files() {
-    let Some(dir) = meshes_dir() else { return };
+    let dir = shared_meshes();
     // human_neutral.obj has `f v/vt/vn`: a full UV layer.
     let (mesh, uv) =
         read_obj_with_uv(&dir.join("human_neutral.obj")).unwrap_or_else(|e| panic!("{e}"));
@@ -138,8 +108,9 @@ fn uv_layers_of_the_shared_obj_files() {
 }
 
 #[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
 fn truncated_real_files_give_clear_errors() {
-    let Some(dir) = meshes_dir() else { return };
+    let dir = shared_meshes();
     let beetle = std::fs::read(dir.join("beetle.off")).unwrap();
     let e = alof_io::read_bytes(&beetle[..4096], alof_io::Format::Off, "beetle.off").unwrap_err();
     assert_eq!(

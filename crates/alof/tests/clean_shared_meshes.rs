@@ -1,6 +1,5 @@
 //! Cleaning the real meshes of `../shared/meshes` (see its `MANIFEST.md` for the expected
-//! statistics). When the folder is missing the tests print `SKIPPED: ...` and pass, unless
-//! `ALOF_REQUIRE_MESHES=1`.
+//! statistics). When the folder is missing the tests are ignored (see `common::shared_meshes`).
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -13,7 +12,7 @@ use alof::shapes::SplitMix64;
 
 mod common;
 
-use common::corpus as mesh_dir;
+use common::shared_meshes;
 
 fn read(dir: &Path, name: &str) -> RawMesh {
     let path = dir.join(name);
@@ -138,8 +137,9 @@ fn clean_ok(name: &str, raw: &RawMesh, cut: bool) -> CleanMesh {
 }
 
 #[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
 fn bun_zipper_drops_its_unreferenced_vertices() {
-    let Some(dir) = mesh_dir() else { return };
+    let dir = shared_meshes();
     let raw = read(&dir, "bun_zipper.ply");
     let c = clean_ok("bun_zipper.ply", &raw, false);
     assert_eq!(c.report.unreferenced_vertices, 1113);
@@ -148,8 +148,9 @@ fn bun_zipper_drops_its_unreferenced_vertices() {
 }
 
 #[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
 fn nonmanifold_meshes_fail_by_default_and_clean_when_cut() {
-    let Some(dir) = mesh_dir() else { return };
+    let dir = shared_meshes();
     for name in ["bun_zipper_res4.ply", "beetle.obj"] {
         let raw = read(&dir, name);
         match clean_timed(name, &raw, false) {
@@ -162,8 +163,9 @@ fn nonmanifold_meshes_fail_by_default_and_clean_when_cut() {
 }
 
 #[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
 fn beetle_off_pinched_vertices_are_split() {
-    let Some(dir) = mesh_dir() else { return };
+    let dir = shared_meshes();
     let raw = read(&dir, "beetle.off");
     let c = clean_ok("beetle.off", &raw, false);
     assert_eq!(c.report.pinched_vertices_split, 2);
@@ -174,8 +176,9 @@ fn beetle_off_pinched_vertices_are_split() {
 }
 
 #[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
 fn idgh_stl_drops_its_zero_area_triangles() {
-    let Some(dir) = mesh_dir() else { return };
+    let dir = shared_meshes();
     let raw = read(&dir, "42400-IDGH.stl");
     let c = clean_ok("42400-IDGH.stl", &raw, false);
     assert_eq!(c.report.zero_area_triangles, 3);
@@ -184,8 +187,9 @@ fn idgh_stl_drops_its_zero_area_triangles() {
 }
 
 #[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
 fn human_neutral_has_three_components() {
-    let Some(dir) = mesh_dir() else { return };
+    let dir = shared_meshes();
     let raw = read(&dir, "human_neutral.obj");
     let c = clean_ok("human_neutral.obj", &raw, false);
     let comps = split_components(&c.mesh);
@@ -199,8 +203,9 @@ fn human_neutral_has_three_components() {
 }
 
 #[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
 fn clean_meshes_are_unchanged() {
-    let Some(dir) = mesh_dir() else { return };
+    let dir = shared_meshes();
     for name in ["face_holes.off", "camelhead.off"] {
         let raw = read(&dir, name);
         let c = clean_ok(name, &raw, false);
@@ -224,8 +229,9 @@ fn clean_meshes_are_unchanged() {
 }
 
 #[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
 fn every_shared_mesh_cleans_with_cut_nonmanifold() {
-    let Some(dir) = mesh_dir() else { return };
+    let dir = shared_meshes();
     let mut names: Vec<String> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())

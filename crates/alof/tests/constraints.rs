@@ -3,7 +3,7 @@
 //! the paper's observation on real meshes (constrained L² a little above the free one).
 //!
 //! The shared-mesh tests need `../shared/meshes` beside the repository; where it is missing
-//! they print `SKIPPED` and pass, unless `ALOF_REQUIRE_MESHES=1`, where they fail.
+//! they are ignored (see `common::shared_meshes`).
 
 use alof::constraints::{
     ConstrainedParameterization, ConstraintError, ConstraintFile, ConstraintOptions, Constraints,
@@ -19,7 +19,7 @@ use alof::{Options, UvScale, parameterize};
 
 mod common;
 
-use common::corpus;
+use common::shared_meshes;
 
 fn raw(mesh: &TriMesh) -> RawMesh {
     RawMesh::from_triangles(mesh.positions.clone(), &mesh.triangles)
@@ -1035,8 +1035,9 @@ fn l2_free_vs_constrained(name: &str, dir: &std::path::Path, options: &Options, 
 /// lands on either side of it (within 0.003 here), so only an upper bound is asserted there;
 /// by default both maps are refined and agree within 0.1%.
 #[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
 fn pins_at_the_free_positions_cost_little_l2_on_shared_meshes() {
-    let Some(dir) = corpus() else { return };
+    let dir = shared_meshes();
     for name in ["face_holes.off", "AcrossRiver.stl.gz"] {
         l2_free_vs_constrained(name, &dir, &Options::default(), true);
         l2_free_vs_constrained(name, &dir, &paper(), false);
@@ -1044,8 +1045,9 @@ fn pins_at_the_free_positions_cost_little_l2_on_shared_meshes() {
 }
 
 #[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
 fn nearly_collinear_pins_on_the_beetle_are_refused() {
-    let Some(dir) = corpus() else { return };
+    let dir = shared_meshes();
     let r = alof::io::read_path(&dir.join("beetle.off")).unwrap();
     let p = Parameterizer::new(&r, &paper()).unwrap();
     let chart = p.charts().next().unwrap();
@@ -1151,8 +1153,9 @@ fn spread_pins(free: &[[f64; 2]], count: usize, seed: u64) -> (Vec<usize>, Vec<[
 /// camelhead.off moved by 5% of the extent give no flip, no overlap, every residual at most
 /// 1e-3 of the extent, and an L² within 10% of the free map's.
 #[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
 fn pinned_maps_are_refined_fold_free_and_overlap_free_on_shared_meshes() {
-    let Some(dir) = corpus() else { return };
+    let dir = shared_meshes();
     for name in ["face.obj", "camelhead.off"] {
         let r = alof::io::read_path(&dir.join(name)).unwrap();
         let p = Parameterizer::new(&r, &surface()).unwrap();

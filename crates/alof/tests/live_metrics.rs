@@ -2,7 +2,7 @@
 //! `metrics::distortion`: on a synthetic mesh with a degenerate 3D triangle, and on the real
 //! meshes of `../shared/meshes` (the paper's raw maps, with folds, the refined ones, and the
 //! same maps jittered and with collapsed triangles). Where the folder is missing the second
-//! test prints `SKIPPED` and passes, unless `ALOF_REQUIRE_MESHES=1`.
+//! test is ignored (see `common::shared_meshes`).
 
 use alof::metrics::{LiveFigures, LiveMetrics, distortion};
 use alof::shapes::{SplitMix64, bumpy_disk_with_holes};
@@ -10,7 +10,7 @@ use alof::{Options, parameterize};
 
 mod common;
 
-use common::corpus;
+use common::shared_meshes;
 
 fn close(a: f64, b: f64) -> bool {
     a == b || (a - b).abs() <= 1e-12 * a.abs().max(b.abs())
@@ -78,8 +78,9 @@ fn live_metrics_equal_the_distortion_on_a_synthetic_mesh() {
 }
 
 #[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
 fn live_metrics_equal_the_distortion_on_shared_meshes() {
-    let Some(dir) = corpus() else { return };
+    let dir = shared_meshes();
     let mut raw_options = Options::default();
     raw_options.raw = true;
     let mut maps = 0;

@@ -1,15 +1,16 @@
 //! Every file in `../shared/meshes` is either parameterized or rejected with a clear error, and
 //! the quality targets of the paper's method hold where it is expected to work.
 //!
-//! The corpus lives beside the repository, not in it. Where it is missing the test prints
-//! `SKIPPED` and passes, unless `ALOF_REQUIRE_MESHES=1` (as `.ci/run` sets), where it fails.
+//! The corpus lives beside the repository, not in it. Where it is missing the tests are
+//! ignored (see `common::shared_meshes`); with `ALOF_REQUIRE_MESHES=1` (as `.ci/run` sets) the build
+//! fails instead.
 
 use alof::mesh::CleanOptions;
 use alof::{Error, Options, parameterize};
 
 mod common;
 
-use common::corpus;
+use common::shared_meshes;
 
 /// What a file must give with the default options.
 enum Expect {
@@ -20,8 +21,9 @@ enum Expect {
 }
 
 #[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
 fn every_shared_mesh_is_parameterized_or_rejected_clearly() {
-    let Some(dir) = corpus() else { return };
+    let dir = shared_meshes();
     use Expect::*;
     let cases = [
         ("hole_capsule.off", Ok(None)),
@@ -122,8 +124,9 @@ fn every_shared_mesh_is_parameterized_or_rejected_clearly() {
 }
 
 #[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
 fn non_manifold_and_multi_component_files_work_with_the_options() {
-    let Some(dir) = corpus() else { return };
+    let dir = shared_meshes();
     let mut clean = CleanOptions::default();
     clean.cut_nonmanifold = true;
     let options = Options::default().with_clean(clean).with_skip_closed(true);
@@ -173,8 +176,9 @@ fn non_manifold_and_multi_component_files_work_with_the_options() {
 /// motorBike.obj.gz: 32 charts after cutting its non-manifold edges, 6 of them with handles
 /// (genus 1 to 13), 2 closed. Every chart comes out fold-free, the handles cut.
 #[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
 fn motorbike_handles_are_cut_and_every_chart_is_fold_free() {
-    let Some(dir) = corpus() else { return };
+    let dir = shared_meshes();
     let raw = alof::io::read_path(&dir.join("motorBike.obj.gz")).unwrap();
     let mut clean = CleanOptions::default();
     clean.cut_nonmanifold = true;
@@ -206,8 +210,9 @@ fn motorbike_handles_are_cut_and_every_chart_is_fold_free() {
 /// itself (6 triangle pairs, 2 boundary intersections measured); with it (the default), not
 /// at all, and at no more than 1% more L².
 #[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
 fn the_scaffold_removes_the_overlaps_of_hole_capsule() {
-    let Some(dir) = corpus() else { return };
+    let dir = shared_meshes();
     let raw = alof::io::read_path(&dir.join("hole_capsule.off")).unwrap();
     let count = |prevent: bool| {
         let mut options = Options::default();

@@ -1,8 +1,8 @@
-//! Shared by `editor_api.rs` and `editor_browser.rs`: a minimal HTTP/1.1 client (one request
-//! per connection), the `alof edit` process, a procedural test mesh, and the library's own
-//! solve for the same constraints (the oracle).
+//! Shared by the editor's tests (`editor_*.rs`): a minimal HTTP/1.1 client (one request per
+//! connection), the `alof edit` process, a procedural test mesh, and the library's own solve
+//! for the same constraints (the oracle); the folders of `cli_common`.
 
-#![allow(dead_code)]
+#![allow(dead_code, unused_imports)] // each test file uses its own subset
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpStream;
@@ -13,6 +13,11 @@ use std::time::Duration;
 use alof::constraints::{ConstraintOptions, Constraints, Parameterizer, parse_constraints};
 use alof::io::{ObjWithUv, RawMesh, write_obj_with_uv};
 use alof::{Options, UvScale};
+
+#[path = "../cli_common/mod.rs"]
+mod cli_common;
+
+pub use cli_common::{ALOF, scratch, shared_meshes};
 
 /// A reply: status, headers (lower-case names), body.
 pub struct Reply {
@@ -143,15 +148,6 @@ pub fn post(port: u16, path: &str, body: &str) -> Reply {
     request(port, "POST", path, &[], body.as_bytes())
 }
 
-/// A fresh scratch folder under the target directory.
-pub fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join(format!("editor-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 /// Writes a procedural bumpy sheet with 2 holes (about `vertices` vertices) as an OBJ.
 pub fn write_mesh(dir: &Path, vertices: usize) -> PathBuf {
     let m = alof::shapes::bumpy_disk_with_holes(vertices, 2, 11);
@@ -182,7 +178,7 @@ pub struct Editor {
 impl Editor {
     /// Starts `alof edit MESH ARGS…` on a free port and waits for its URL line.
     pub fn start(mesh: &Path, args: &[&str]) -> Editor {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_alof"))
+        let mut child = Command::new(ALOF)
             .arg("edit")
             .arg(mesh)
             .args(args)

@@ -1,25 +1,12 @@
 //! Helpers shared by the integration tests.
-#![allow(dead_code)] // each test file uses its own subset
+#![allow(dead_code, unused_imports)] // each test file uses its own subset
 
-use std::path::PathBuf;
+#[path = "../../../alof-io/tests/paths/mod.rs"]
+mod paths;
 
-/// The shared test corpus `../shared/meshes` beside the repository. Where it is missing this
-/// prints `SKIPPED` and returns `None` (a user's fresh clone), unless `ALOF_REQUIRE_MESHES=1`
-/// (as `.ci/run` sets), where it panics.
-pub fn corpus() -> Option<PathBuf> {
-    let dir = PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/meshes"
-    ));
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    if std::env::var("ALOF_REQUIRE_MESHES").is_ok_and(|v| v == "1") {
-        panic!("ALOF_REQUIRE_MESHES=1 but {} is missing", dir.display());
-    }
-    eprintln!("SKIPPED: ../shared/meshes not found ({})", dir.display());
-    None
-}
+/// The shared test corpus `../shared/meshes` beside the repository (see
+/// `paths::shared_meshes`: the tests that need it are ignored where it is missing).
+pub use paths::shared_meshes;
 
 /// Relative error of the best similarity (rotation, uniform scale, translation; no
 /// reflection) taking `a` to `b`: sqrt(Σ|s a + t − b|² / Σ|b − b̄|²), in complex arithmetic.
