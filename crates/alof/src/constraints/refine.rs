@@ -24,7 +24,7 @@
 use crate::Error;
 use crate::geom::{norm3, signed_area_uv, sub3, triangle_area_3d};
 use crate::metrics::distortion;
-use crate::refine::slim::{SlimOptions, SoftRow, StepCache, minimize_with_targets_cached};
+use crate::refine::slim::{SlimOptions, SoftRow, minimize_with_targets};
 use crate::refine::{Energy, RefineOptions, injective};
 
 use super::point::Similarity;
@@ -40,10 +40,6 @@ pub enum PinnedStart {
     /// The free map moved onto the pins by a similarity (the constrained map folded or
     /// overlapped).
     FreeMoved,
-    /// The last solve's refined map moved by the change of the constrained map since then
-    /// (`Prepared::solve_following`): fold-free and overlap-free, and close to the new
-    /// optimum for a small change of the targets.
-    Previous,
 }
 
 /// What the refinement of a pinned chart did.
@@ -62,10 +58,7 @@ pub struct PinnedRefinement {
 /// with a row along u and one along v of the same weight) give the similarity of the scale
 /// and of the moved-free-map start; with fewer than 2 pins the scale is the constrained map's
 /// (its UV area over the surface area), and it must be the start. Leaves `uv` as it was and
-/// returns an error where no fold-free start exists or the refinement fails. `cache` keeps the
-/// chart's global-step system for the next call (the same chart with other targets);
-/// `previous`, where given and fold-free (and overlap-free where overlaps are prevented), is
-/// the start instead, refined by lagged Newton steps ([`SlimOptions::warm`]).
+/// returns an error where no fold-free start exists or the refinement fails.
 pub(crate) fn refine_constrained(
     positions: &[[f64; 3]],
     triangles: &[[u32; 3]],
@@ -73,8 +66,6 @@ pub(crate) fn refine_constrained(
     rows: &[SoftRow],
     uv: &mut [[f64; 2]],
     options: &RefineOptions,
-    cache: Option<&StepCache>,
-    previous: Option<&[[f64; 2]]>,
 ) -> Result<PinnedRefinement, Error> {
     let pins = pins_of(rows);
     let f: Vec<[f64; 2]> = pins.iter().map(|p| free[p.0 as usize]).collect();
@@ -108,10 +99,9 @@ pub(crate) fn refine_constrained(
         let d = distortion(positions, triangles, m, triangles);
         d.flipped == 0 && d.zero_area == 0
     };
-    let near = |m: &[[f64; 2]]| valid(m) && (!options.prevent_overlaps || injective(m, triangles));
-    let (mut candidate, start) = if let Some(previous) = previous.filter(|p| near(p)) {
-        (previous.to_vec(), PinnedStart::Previous)
-    } else if near(uv) {
+    let (mut candidate, start) = if valid(uv)
+        && (!options.prevent_overlaps || injective(uv, triangles))
+    {
         (uv.to_vec(), PinnedStart::Constrained)
     } else {
         let Some(sim) = sim else {
@@ -139,7 +129,7 @@ pub(crate) fn refine_constrained(
     // The constrained start was checked above; the moved free map is injective where the
     // free map is.
     let prevent = options.prevent_overlaps
-        && (start != PinnedStart::FreeMoved || injective(&candidate, triangles));
+        && (start == PinnedStart::Constrained || injective(&candidate, triangles));
     let scaled: Vec<[f64; 3]> = positions
         .iter()
         .map(|p| [p[0] * sigma, p[1] * sigma, p[2] * sigma])
@@ -153,10 +143,8 @@ pub(crate) fn refine_constrained(
         excess_tolerance: 0.0,
         isotropic: false,
         prevent_overlaps: prevent,
-        warm: start == PinnedStart::Previous,
     };
-    let outcome =
-        minimize_with_targets_cached(&scaled, triangles, &mut candidate, &slim, &rows, cache)?;
+    let outcome = minimize_with_targets(&scaled, triangles, &mut candidate, &slim, &rows)?;
     if !valid(&candidate) {
         return Err(Error::Numerical(
             "the refined constrained map has flipped or zero-area triangles".into(),

@@ -96,18 +96,7 @@ pub struct SlimOptions {
     /// self-intersection): the free space around the chart is triangulated
     /// ([`super::scaffold`]) and the scaffold's triangles join the energy and the step bound.
     pub prevent_overlaps: bool,
-    /// The start is close to the minimum reached by the last call with the same cache
-    /// ([`minimize_with_targets_cached`]; the same chart, other soft targets): where the cache
-    /// holds that call's system, Newton steps from the first one, with the factor of its last
-    /// Hessian (lagged, as SLIM's weights are: refactored every [`LAGGED_NEWTON_REFRESH`]
-    /// steps, and where a step gains nothing). A lagged step that gains less than `tolerance`
-    /// ends the minimisation, as a refreshed one does: the kept Hessian is that of a nearby
-    /// minimum. Without a kept system, an ordinary start.
-    pub warm: bool,
 }
-
-/// Lagged Newton steps ([`SlimOptions::warm`]) between refactorizations of the Hessian.
-pub const LAGGED_NEWTON_REFRESH: usize = 4;
 
 /// A soft linear target of the refinement: the penalty w (a·x_v − d)² on the UV x_v of chart
 /// vertex `vertex` (a pin is two rows, a = (1, 0) and (0, 1); a point on a line one row, a its
@@ -353,19 +342,15 @@ impl System {
     /// Fills the matrix H + εI and the right-hand side −∇E of a projected Newton step at `uv`
     /// (symmetric Dirichlet): per triangle A_f Σ_k λ_k a_k a_kᵀ and −A_f g, where a_k = G_fᵀ E_k
     /// and g = G_fᵀ ∂e/∂J over [u_a, u_b, u_c, v_a, v_b, v_c] ((G_fᵀ M)_{(r, i)} = Σ_c M_{r,c}
-    /// ∇φ_{i,c}); ε as in [`System::assemble`]. With `matrix` false only the right-hand side
-    /// (a lagged step, [`SlimOptions::warm`]): the matrix keeps the last Hessian.
+    /// ∇φ_{i,c}); ε as in [`System::assemble`].
     fn assemble_newton(
         &mut self,
         frames: &Frames,
         triangles: &[[u32; 3]],
         uv: &[[f64; 2]],
         rhs: &mut [f64],
-        matrix: bool,
     ) {
-        if matrix {
-            self.matrix.val_mut().iter_mut().for_each(|v| *v = 0.0);
-        }
+        self.matrix.val_mut().iter_mut().for_each(|v| *v = 0.0);
         rhs.iter_mut().for_each(|v| *v = 0.0);
         let local = |f: usize| -> Option<Local> {
             let area = frames.area[f];
@@ -387,7 +372,7 @@ impl System {
                 rhs: [0.0; 6],
                 weight: [[0.0; 2]; 2],
             };
-            for (lambda, e) in eig.iter().filter(|_| matrix) {
+            for (lambda, e) in &eig {
                 if *lambda == 0.0 {
                     continue;
                 }
@@ -407,17 +392,13 @@ impl System {
         let slots = &self.slots;
         let vals = self.matrix.val_mut();
         for_each_local(triangles.len(), local, |f, l| {
-            if matrix {
-                scatter(vals, &slots[f], &l.matrix);
-            }
+            scatter(vals, &slots[f], &l.matrix);
             let d = dofs(triangles[f], n);
             for p in 0..6 {
                 rhs[d[p] as usize] += l.rhs[p];
             }
         });
-        if matrix {
-            self.add_proximal();
-        }
+        self.add_proximal();
     }
 
     /// Value slot of the stored entry (row, col), row ≥ col, of the pattern.
@@ -523,40 +504,6 @@ fn scatter(vals: &mut [f64], slots: &[u32; 36], local: &[f64; 36]) {
     }
 }
 
-/// A chart's global-step system kept from one minimisation of the chart alone (no scaffold) to
-/// the next ([`minimize_with_targets_cached`]): the pattern, its symbolic analysis and the
-/// factor's storage are built once, only the values are refreshed. For refining one chart
-/// again and again with other soft targets (the editor's refined map after each drag).
-#[derive(Default)]
-pub struct StepCache(std::sync::Mutex<Option<Global>>);
-
-impl std::fmt::Debug for StepCache {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let held = self.0.lock().map(|g| g.is_some()).unwrap_or(false);
-        f.debug_struct("StepCache").field("held", &held).finish()
-    }
-}
-
-impl StepCache {
-    /// The kept system, where it was built for `n` vertices, `n_triangles` triangles and the
-    /// same kind of step; it is moved out (the cache is empty until [`StepCache::put`]).
-    fn take(&self, n: usize, n_triangles: usize, isotropic: bool) -> Option<Global> {
-        let mut held = self.0.lock().ok()?;
-        let fits = held.as_ref().is_some_and(|g| {
-            g.system.n == n
-                && g.system.slots.len() == n_triangles
-                && g.system.isotropic == isotropic
-        });
-        if fits { held.take() } else { None }
-    }
-
-    fn put(&self, global: Global) {
-        if let Ok(mut held) = self.0.lock() {
-            *held = Some(global);
-        }
-    }
-}
-
 /// The global step's system, its pattern analysed once.
 struct Global {
     system: System,
@@ -570,8 +517,6 @@ struct Global {
     newton: bool,
     /// The factor is kept for its storage only: the next step must refresh.
     stale: bool,
-    /// Newton steps reuse the factor like SLIM's lagged steps ([`SlimOptions::warm`]).
-    lagged: bool,
 }
 
 impl Global {
@@ -590,8 +535,7 @@ impl Global {
         let mut rhs = vec![0.0; 2 * n];
         let refresh = self.refresh_due();
         if self.newton {
-            self.system
-                .assemble_newton(frames, triangles, uv, &mut rhs, refresh);
+            self.system.assemble_newton(frames, triangles, uv, &mut rhs);
         } else {
             self.system
                 .assemble(energy, frames, triangles, uv, &mut rhs, refresh);
@@ -638,31 +582,12 @@ impl Global {
 
     /// The next step refreshes W_f and the factor.
     fn refresh_due(&self) -> bool {
-        (self.newton && !self.lagged)
-            || self.stale
-            || self.factor.is_none()
-            || self.age + 1 >= self.refresh_every
+        self.newton || self.stale || self.factor.is_none() || self.age + 1 >= self.refresh_every
     }
 
     /// Makes the next step refresh W_f and the factor (whose storage is kept).
     fn expire(&mut self) {
         self.stale = true;
-    }
-
-    /// A kept system made ready for a new minimisation: plain SLIM steps first, the first one
-    /// refreshed; or (`warm`, where the kept factor is a Newton Hessian's) lagged Newton steps
-    /// with that factor.
-    fn factor_state_reset(&mut self, refresh_every: usize, warm: bool) {
-        self.age = 0;
-        let lagged = warm && self.newton && self.factor.is_some() && !self.stale;
-        self.lagged = lagged;
-        if lagged {
-            self.refresh_every = LAGGED_NEWTON_REFRESH;
-        } else {
-            self.refresh_every = refresh_every;
-            self.newton = false;
-            self.stale = true;
-        }
     }
 }
 
@@ -706,7 +631,7 @@ pub fn minimize(
     uv: &mut [[f64; 2]],
     options: &SlimOptions,
 ) -> Result<SlimOutcome, Error> {
-    minimize_with_targets_cached(positions, triangles, uv, options, &[], None)
+    minimize_with_targets(positions, triangles, uv, options, &[])
 }
 
 /// [`minimize`] of the energy plus the penalty of the soft targets `soft` ([`SoftRow`]): the
@@ -717,21 +642,6 @@ pub fn minimize_with_targets(
     uv: &mut [[f64; 2]],
     options: &SlimOptions,
     soft: &[SoftRow],
-) -> Result<SlimOutcome, Error> {
-    minimize_with_targets_cached(positions, triangles, uv, options, soft, None)
-}
-
-/// [`minimize_with_targets`], with the chart's global-step system taken from `cache` where it
-/// holds one for this chart and put back there at the end (while no scaffold is built, the
-/// system is the chart's alone, the same from one call to the next). The steps are those of an
-/// uncached call up to the fill-reducing ordering, which is the one chosen at the first call.
-pub fn minimize_with_targets_cached(
-    positions: &[[f64; 3]],
-    triangles: &[[u32; 3]],
-    uv: &mut [[f64; 2]],
-    options: &SlimOptions,
-    soft: &[SoftRow],
-    cache: Option<&StepCache>,
 ) -> Result<SlimOutcome, Error> {
     let n = positions.len();
     let frames = Frames::new(positions, triangles);
@@ -800,14 +710,6 @@ pub fn minimize_with_targets_cached(
             Some((f, t)) => (f, t),
             None => (&frames, triangles),
         };
-        if global.is_none()
-            && combined.is_none()
-            && let Some(mut kept) = cache.and_then(|c| c.take(n, triangles.len(), isotropic))
-        {
-            kept.factor_state_reset(refresh_every, options.warm);
-            newton = kept.lagged;
-            global = Some(kept);
-        }
         if global.is_none() {
             let system = System::new(work.len(), tr, isotropic);
             // The fill-reducing ordering: AMD, or from 50k columns the better of AMD and a
@@ -828,7 +730,6 @@ pub fn minimize_with_targets_cached(
                 refresh_every,
                 newton,
                 stale: false,
-                lagged: false,
             });
         }
         let g = global.as_mut().expect("built above");
@@ -872,9 +773,7 @@ pub fn minimize_with_targets_cached(
         {
             // The step would make the boundary cross itself: from here on, with the scaffold.
             scaffolded = true;
-            if let (Some(c), Some(g)) = (cache, global.take()) {
-                c.put(g);
-            }
+            global = None;
             continue;
         }
         std::mem::swap(&mut work, &mut trial);
@@ -890,18 +789,14 @@ pub fn minimize_with_targets_cached(
             continue;
         }
         if decrease < options.tolerance || small_gain {
-            // A step with stale weights may just be poor: stop only on a fresh one, or on a
-            // lagged Newton step (the kept Hessian is the last minimum's, close to this one's).
-            if refreshed || g.lagged {
+            // A step with stale weights may just be poor: stop only on a fresh one.
+            if refreshed {
                 break;
             }
             g.expire();
         }
     }
     uv.copy_from_slice(&work[..n]);
-    if let (Some(c), Some(g), None) = (cache, global, &combined) {
-        c.put(g);
-    }
     Ok(SlimOutcome {
         iterations,
         energy_history: history,
