@@ -57,7 +57,7 @@ pub struct CutReport {
     pub cut_length: f64,
     /// Charts the component fell into (more than one when a cut separates it).
     pub pieces: usize,
-    /// Charts split in two because no seam gave them a valid map ([`bisect`], the last
+    /// Charts split in two because no seam gave them a valid map (`cut::bisect`, the last
     /// resort of the seam policy).
     pub splits: usize,
 }
