@@ -518,7 +518,7 @@ pub(crate) fn prepare(mesh: &UvMesh, opts: &LayoutOptions) -> Result<Scene, Rend
     // Edges: boundary, seams, wireframe.
     let welded = weld_uv_seams(mesh.triangles(), uv, uv_tris);
     let charts = uv_chart_labels(&welded);
-    let (mirrored_charts, _) = mirrored_charts(uv, &welded, charts.count, &charts.labels);
+    let mirrored_charts = mirrored_charts(uv, &welded, charts.count, &charts.labels).charts;
     let mut uv_edges: Vec<([u32; 2], [u32; 2], usize, usize)> = Vec::with_capacity(3 * n);
     let mut d3_edges: Vec<[u32; 2]> = Vec::with_capacity(3 * n);
     for t in (0..n).filter(|&t| finite[t]) {

@@ -101,6 +101,21 @@ pub fn fit_unit_square(uv: &mut [[f64; 2]]) -> (f64, [f64; 2]) {
     (1.0 / extent, [-lo[0] / extent, -lo[1] / extent])
 }
 
+/// The charts' layout in one call, as [`crate::parameterize`] and the constrained maps both do
+/// it: [`shelf_pack`] with `gap`, then, with `unit_square`, the similarity of
+/// [`fit_unit_square`] over all the charts' points applied to each, x ↦ s·x + o.
+pub fn pack_and_fit(charts: &mut [Vec<[f64; 2]>], gap: f64, unit_square: bool) {
+    shelf_pack(charts, gap);
+    if !unit_square {
+        return;
+    }
+    let mut all: Vec<[f64; 2]> = charts.iter().flatten().copied().collect();
+    let (scale, offset) = fit_unit_square(&mut all);
+    for p in charts.iter_mut().flatten() {
+        *p = [p[0] * scale + offset[0], p[1] * scale + offset[1]];
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

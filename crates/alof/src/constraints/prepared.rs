@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 use crate::Error;
 use crate::geom::{signed_area_uv, triangle_area_3d};
 use crate::io::RawMesh;
-use crate::layout::{fit_unit_square, shelf_pack};
+use crate::layout::{pack_and_fit, shelf_pack};
 use crate::mesh::{CleanMesh, clean};
 use crate::metrics::{Distortion, OverlapReport, distortion};
 use crate::pipeline::{
@@ -977,16 +977,14 @@ impl Prepared<'_> {
             .map(|(_, s)| s.free_uv().to_vec())
             .collect();
         if !any_constrained {
-            shelf_pack(&mut packs, owner.options.chart_gap * total_area.sqrt());
-            let mut all: Vec<[f64; 2]> = packs.iter().flatten().copied().collect();
-            let (scale, offset) = if owner.options.uv_scale == UvScale::UnitSquare {
-                fit_unit_square(&mut all)
-            } else {
-                (1.0, [0.0, 0.0])
-            };
+            pack_and_fit(
+                &mut packs,
+                owner.options.chart_gap * total_area.sqrt(),
+                owner.options.uv_scale == UvScale::UnitSquare,
+            );
             for ((chart, _), pack) in free_charts.iter().zip(&packs) {
                 for (&v, p) in chart.vertices.iter().zip(pack) {
-                    uv[v as usize] = [p[0] * scale + offset[0], p[1] * scale + offset[1]];
+                    uv[v as usize] = *p;
                 }
             }
             return;

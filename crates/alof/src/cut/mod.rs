@@ -13,7 +13,7 @@
 //! - **seams to the outer loop** ([`outer_seam`]): a nearly closed surface (a body with one
 //!   small hole) or a long tube has a fold-free Tutte map only in exact arithmetic — the
 //!   uniform Tutte embedding shrinks the parts far from the outer loop exponentially, below
-//!   double precision ([`tutte_collapsed`] finds them). As in Gu, Gortler and Hoppe, "Geometry
+//!   double precision (the seam policy finds them on the Tutte map). As in Gu, Gortler and Hoppe, "Geometry
 //!   images" (2002), where the map is worst a seam is cut: the shortest path from the
 //!   collapsed vertex farthest from the outer loop to that loop, repeated while the Tutte map
 //!   collapses. The policy that decides when lives in `crate::pipeline` (its `seams` module).
@@ -24,7 +24,6 @@ pub mod handles;
 use graph::{EdgeGraph, NONE, dijkstra};
 
 use crate::dsu::Dsu;
-use crate::geom::signed_area_uv;
 use crate::mesh::TriMesh;
 
 /// When to cut a component open.
@@ -177,28 +176,6 @@ pub fn outer_seam(
         cut[e as usize] = true;
     }
     Some(length)
-}
-
-/// The vertices of the triangles that the Tutte start ([`crate::refine::tutte`]) of a chart
-/// collapses: UV area at most [`crate::metrics::ZERO_AREA_REL_TOL`] times the total, or
-/// negative (rounding). On a nearly closed surface or a long tube the uniform Tutte map
-/// shrinks the parts far from the outer loop exponentially; these are where a seam to the
-/// outer loop helps. `None` when the Tutte solve itself fails.
-pub fn tutte_collapsed(mesh: &TriMesh, loops: &[Vec<u32>]) -> Option<Vec<bool>> {
-    let uv = crate::refine::tutte::tutte_embedding(&mesh.positions, &mesh.triangles, loops).ok()?;
-    let area = |t: &[u32; 3]| signed_area_uv(t.map(|v| uv[v as usize]));
-    let total: f64 = mesh.triangles.iter().map(|t| area(t).abs()).sum();
-    let tol = crate::metrics::ZERO_AREA_REL_TOL * total;
-    let mut collapsed = vec![false; mesh.n_vertices()];
-    for t in &mesh.triangles {
-        let a = area(t);
-        if a.is_nan() || a <= tol {
-            for &v in t {
-                collapsed[v as usize] = true;
-            }
-        }
-    }
-    Some(collapsed)
 }
 
 /// The edges to cut to split a connected surface into two halves of equal triangle count: the

@@ -604,14 +604,14 @@ pub fn uv_chart_labels(uv_triangles: &[[u32; 3]]) -> UvChartLabels {
 /// Charts that are mirror images: a chart is **mirrored** when its total signed UV area
 /// (positive = counter-clockwise in the order of the triangles' corners) is negative. Its
 /// triangles are then all flipped in the sense of [`super::distortion`] except where it
-/// folds; a map made of mirrored charts is still one-to-one. Returns (mirrored charts,
-/// triangles in them). `labels` as from [`uv_chart_labels`].
+/// folds; a map made of mirrored charts is still one-to-one. `labels` as from
+/// [`uv_chart_labels`].
 pub fn mirrored_charts(
     uv: &[[f64; 2]],
     uv_triangles: &[[u32; 3]],
     n_charts: usize,
     labels: &[u32],
-) -> (usize, usize) {
+) -> MirroredCharts {
     let mut area = vec![0.0f64; n_charts];
     let mut size = vec![0usize; n_charts];
     for (t, &c) in uv_triangles.iter().zip(labels) {
@@ -623,7 +623,19 @@ pub fn mirrored_charts(
         size[c as usize] += 1;
     }
     let mirrored: Vec<usize> = (0..n_charts).filter(|&c| area[c] < 0.0).collect();
-    (mirrored.len(), mirrored.iter().map(|&c| size[c]).sum())
+    MirroredCharts {
+        charts: mirrored.len(),
+        triangles: mirrored.iter().map(|&c| size[c]).sum(),
+    }
+}
+
+/// The mirrored charts of a map ([`mirrored_charts`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MirroredCharts {
+    /// Charts whose total signed UV area is negative.
+    pub charts: usize,
+    /// Triangles in those charts.
+    pub triangles: usize,
 }
 
 /// Welds UV indices that are one UV vertex in disguise: corners of the same 3D vertex
@@ -1029,7 +1041,10 @@ mod tests {
         assert_eq!((charts.count, charts.labels.clone()), (2, vec![0, 1, 0]));
         assert_eq!(
             mirrored_charts(&uv, &tris, charts.count, &charts.labels),
-            (1, 1)
+            MirroredCharts {
+                charts: 1,
+                triangles: 1
+            }
         );
     }
 

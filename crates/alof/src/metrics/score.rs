@@ -92,8 +92,8 @@ pub fn score(raw: &RawMesh, layer: &UvLayer) -> UvMapScore {
     let welded = weld_uv_seams(&tris, &layer.uv, &uv_tris);
     let overlap = overlaps(&layer.uv, &welded);
     let charts = uv_chart_labels(&welded);
-    let (mirrored_charts, mirrored_triangles) =
-        mirrored_charts(&layer.uv, &welded, charts.count, &charts.labels);
+    let mirrored = mirrored_charts(&layer.uv, &welded, charts.count, &charts.labels);
+    let (mirrored_charts, mirrored_triangles) = (mirrored.charts, mirrored.triangles);
     let time_overlap = start.elapsed();
     UvMapScore {
         vertices: raw.positions.len(),

@@ -21,7 +21,7 @@ use crate::align::aspect::Normalization;
 use crate::align::spectrum::{EigenMethod, EigenOptions};
 use crate::cut::{CutMode, CutReport};
 use crate::io::RawMesh;
-use crate::layout::{fit_unit_square, shelf_pack};
+use crate::layout::pack_and_fit;
 use crate::mesh::{CleanMesh, CleanOptions, TriMesh, clean};
 use crate::metrics::{Distortion, OverlapReport, distortion};
 use crate::refine::{RefineOptions, RefineReport};
@@ -363,7 +363,11 @@ pub fn parameterize_clean(
         .iter_mut()
         .map(|p| std::mem::take(&mut p.flat.uv))
         .collect();
-    shelf_pack(&mut chart_uvs, options.chart_gap * total_area.sqrt());
+    pack_and_fit(
+        &mut chart_uvs,
+        options.chart_gap * total_area.sqrt(),
+        options.uv_scale == UvScale::UnitSquare,
+    );
     let mesh = &cleaned.mesh;
     let mut uv = vec![[f64::NAN; 2]; mesh.n_vertices()];
     for (piece, packed) in pieces.iter().zip(&chart_uvs) {
@@ -373,13 +377,6 @@ pub fn parameterize_clean(
     }
     drop(chart_uvs);
     let charts: Vec<ChartReport> = pieces.into_iter().map(|p| p.flat.report).collect();
-    if options.uv_scale == UvScale::UnitSquare {
-        let mut used: Vec<[f64; 2]> = uv.iter().copied().filter(|p| p[0].is_finite()).collect();
-        let (scale, offset) = fit_unit_square(&mut used);
-        for p in uv.iter_mut().filter(|p| p[0].is_finite()) {
-            *p = [p[0] * scale + offset[0], p[1] * scale + offset[1]];
-        }
-    }
     timings.normalize += s.elapsed();
     let s = Instant::now();
     let single = (charts.len() == 1).then(|| (&charts[0].distortion, &charts[0].overlaps));

@@ -6,7 +6,7 @@
 //! 2. Closed and genus 0: open it along a long shortest path ([`super::open_closed`]).
 //! 3. Each resulting piece is flattened as a chart ([`super::chart::flatten_chart`]). Where
 //!    its fold-free refinement fails, seams are cut from the region its Tutte start collapses
-//!    to the outer loop ([`super::tutte_collapsed`], [`super::outer_seam`]) — only Tutte
+//!    to the outer loop (`tutte_collapsed`, [`crate::cut::outer_seam`]) — only Tutte
 //!    solves, no flattening, between seams — until the Tutte start no longer collapses (at
 //!    most [`MAX_SEAMS`] seams), and the piece is flattened again. That is one round; where
 //!    the map still fails, a later round cuts one seam from the vertex farthest from the outer
@@ -34,7 +34,8 @@ use super::{ChartReport, Options, Timings};
 use crate::Error;
 use crate::cut::graph::EdgeGraph;
 use crate::cut::handles::{genus, handle_cut};
-use crate::cut::{CutReport, bisect, cut_along, open_closed, outer_seam, tutte_collapsed};
+use crate::cut::{CutReport, bisect, cut_along, open_closed, outer_seam};
+use crate::geom::signed_area_uv;
 use crate::mesh::{Topology, TriMesh, split_components};
 use crate::refine::RefinePath;
 
@@ -510,4 +511,26 @@ fn flatten_piece_fold_free(
         }
         retries += 1;
     }
+}
+
+/// The vertices of the triangles that the Tutte start ([`crate::refine::tutte`]) of a chart
+/// collapses: UV area at most [`crate::metrics::ZERO_AREA_REL_TOL`] times the total, or
+/// negative (rounding). On a nearly closed surface or a long tube the uniform Tutte map
+/// shrinks the parts far from the outer loop exponentially; these are where a seam to the
+/// outer loop helps. `None` when the Tutte solve itself fails.
+fn tutte_collapsed(mesh: &TriMesh, loops: &[Vec<u32>]) -> Option<Vec<bool>> {
+    let uv = crate::refine::tutte::tutte_embedding(&mesh.positions, &mesh.triangles, loops).ok()?;
+    let area = |t: &[u32; 3]| signed_area_uv(t.map(|v| uv[v as usize]));
+    let total: f64 = mesh.triangles.iter().map(|t| area(t).abs()).sum();
+    let tol = crate::metrics::ZERO_AREA_REL_TOL * total;
+    let mut collapsed = vec![false; mesh.n_vertices()];
+    for t in &mesh.triangles {
+        let a = area(t);
+        if a.is_nan() || a <= tol {
+            for &v in t {
+                collapsed[v as usize] = true;
+            }
+        }
+    }
+    Some(collapsed)
 }
