@@ -1,9 +1,9 @@
 //! When to cut ([`super::CutMode::Auto`]): the policy that turns one connected component into
 //! fold-free charts.
 //!
-//! 1. Genus g > 0: cut the handles first ([`super::handles::handle_cut`]) — the uncut surface
+//! 1. Genus g > 0: cut the handles first ([`crate::cut::handles::handle_cut`]) — the uncut surface
 //!    has no fold-free planar map, so there is nothing to try before.
-//! 2. Closed and genus 0: open it along a long shortest path ([`super::open_closed`]).
+//! 2. Closed and genus 0: open it along a long shortest path ([`crate::cut::open_closed`]).
 //! 3. Each resulting piece is flattened as a chart ([`super::chart::flatten_chart`]). Where
 //!    its fold-free refinement fails, seams are cut from the region its Tutte start collapses
 //!    to the outer loop (`tutte_collapsed`, [`crate::cut::outer_seam`]) — only Tutte
@@ -131,18 +131,19 @@ pub(crate) fn flatten_component(
         }
         let graph = EdgeGraph::new(mesh);
         let mut cut = vec![false; graph.n_edges()];
-        let pieces = flatten_or_split(
-            mesh.clone(),
-            identity(mesh.n_vertices()),
-            identity(mesh.n_triangles()),
+        let whole = Part {
+            mesh: mesh.clone(),
+            vertices: identity(mesh.n_vertices()),
+            triangles: identity(mesh.n_triangles()),
+        };
+        let pieces = Seamer {
             options,
             keep_b,
-            Some(first),
-            &graph,
-            &mut cut,
-            &mut report,
-            0,
-        )?;
+            graph: &graph,
+            cut: &mut cut,
+            report: &mut report,
+        }
+        .flatten_or_split(whole, Some(first), 0)?;
         return Ok(finish(pieces, &graph, &cut, report));
     }
     let mut cut = vec![false; graph.n_edges()];
@@ -161,24 +162,24 @@ pub(crate) fn flatten_component(
     }
     let opened = cut_along(mesh, &graph, &cut);
     let mut pieces = Vec::new();
-    for part in split_components(&opened.mesh) {
-        let vertices: Vec<u32> = part
-            .vertices
-            .iter()
-            .map(|&v| opened.origin[v as usize])
-            .collect();
-        pieces.extend(flatten_or_split(
-            part.mesh,
-            vertices,
-            part.triangles,
-            options,
-            keep_b,
-            None,
-            &graph,
-            &mut cut,
-            &mut report,
-            0,
-        )?);
+    let mut seamer = Seamer {
+        options,
+        keep_b,
+        graph: &graph,
+        cut: &mut cut,
+        report: &mut report,
+    };
+    for component in split_components(&opened.mesh) {
+        let part = Part {
+            vertices: component
+                .vertices
+                .iter()
+                .map(|&v| opened.origin[v as usize])
+                .collect(),
+            mesh: component.mesh,
+            triangles: component.triangles,
+        };
+        pieces.extend(seamer.flatten_or_split(part, None, 0)?);
     }
     Ok(finish(pieces, &graph, &cut, report))
 }
@@ -225,142 +226,147 @@ fn shippable(piece: &Piece, options: &Options) -> bool {
         && (!options.refine.prevent_overlaps || overlap_count(report) == 0)
 }
 
-/// Flattens one piece as [`flatten_piece`] does and, where its map still cannot be shipped
-/// ([`shippable`]) or the piece has no boundary to flatten from (only slits of coincident
-/// vertices), splits it in two ([`bisect`]) and flattens each half the same way, down to
-/// [`MAX_SPLIT_DEPTH`] splits. The halves are flattened without untangling (a Tutte start, or
-/// one more split, instead): an untangled start need not be injective. Every split adds
-/// fewer-triangle pieces, and a single triangle always has a valid map, so this ends; at the
-/// depth bound the piece is returned as it is (and [`super::charts`] refuses a folded one).
-#[allow(clippy::too_many_arguments)]
-fn flatten_or_split(
-    mesh: TriMesh,
-    vertices: Vec<u32>,
-    triangles: Vec<u32>,
-    options: &Options,
+/// A component's charts in the making: the options, the component's edge graph, the edges cut
+/// so far (numbered as `graph`) and the report of what was cut.
+struct Seamer<'a> {
+    options: &'a Options,
     keep_b: bool,
-    first: Option<FlatChart>,
-    graph: &EdgeGraph,
-    cut: &mut [bool],
-    report: &mut CutReport,
-    depth: usize,
-) -> Result<Vec<Piece>, Error> {
-    let whole = (mesh.clone(), vertices.clone(), triangles.clone());
-    let mut opts = options.clone();
-    opts.refine.untangle = options.refine.untangle && depth == 0;
-    let splittable = |n_triangles: usize| depth < MAX_SPLIT_DEPTH && n_triangles >= 2;
-    let (mesh, vertices, triangles, mut timings) = match flatten_piece(
-        mesh, vertices, triangles, &opts, keep_b, first, graph, cut, report,
-    ) {
-        Ok(piece) if shippable(&piece, options) || !splittable(piece.mesh.n_triangles()) => {
-            return Ok(vec![piece]);
-        }
-        Ok(piece) => (
-            piece.mesh,
-            piece.vertices,
-            piece.triangles,
-            piece.flat.timings,
-        ),
-        Err(Error::ClosedComponent { .. }) if splittable(whole.0.n_triangles()) => {
-            (whole.0, whole.1, whole.2, Timings::default())
-        }
-        Err(e) => return Err(e),
-    };
-    let piece_graph = EdgeGraph::new(&mesh);
-    let mut split = vec![false; piece_graph.n_edges()];
-    bisect(&piece_graph, &mesh.triangles, &mut split);
-    mark_seam(&piece_graph, &split, &vertices, graph, cut);
-    report.splits += 1;
-    let opened = cut_along(&mesh, &piece_graph, &split);
-    let mut pieces = Vec::new();
-    for part in split_components(&opened.mesh) {
-        let part_vertices = part
-            .vertices
-            .iter()
-            .map(|&v| vertices[opened.origin[v as usize] as usize])
-            .collect();
-        let part_triangles = part
-            .triangles
-            .iter()
-            .map(|&t| triangles[t as usize])
-            .collect();
-        let mut flat = flatten_or_split(
-            part.mesh,
-            part_vertices,
-            part_triangles,
-            options,
-            keep_b,
-            None,
-            graph,
-            cut,
-            report,
-            depth + 1,
-        )?;
-        // The time of the attempt that was split goes with the first half.
-        if let Some(first) = flat.first_mut() {
-            first.flat.timings.add(&std::mem::take(&mut timings));
-        }
-        pieces.append(&mut flat);
-    }
-    Ok(pieces)
+    graph: &'a EdgeGraph,
+    cut: &'a mut [bool],
+    report: &'a mut CutReport,
 }
 
-/// Flattens one piece, adding seams while its refinement fails and then while its map overlaps
-/// itself (see the module doc). Seams are recorded in `cut` (numbered as the component's
-/// `graph`) and counted in `report`.
-#[allow(clippy::too_many_arguments)]
-fn flatten_piece(
+/// A piece of a component before it is flattened: its mesh, and its vertices and triangles as
+/// the component's (as in [`Piece`]).
+struct Part {
     mesh: TriMesh,
     vertices: Vec<u32>,
     triangles: Vec<u32>,
-    options: &Options,
-    keep_b: bool,
-    first: Option<FlatChart>,
-    graph: &EdgeGraph,
-    cut: &mut [bool],
-    report: &mut CutReport,
-) -> Result<Piece, Error> {
-    let mut piece = flatten_piece_fold_free(
-        mesh, vertices, triangles, options, keep_b, first, graph, cut, report,
-    )?;
-    for _ in 0..MAX_OVERLAP_SEAMS {
-        let Some(target) = overlap_region(&piece, options) else {
-            break;
+}
+
+impl Seamer<'_> {
+    /// Flattens one piece as [`Seamer::flatten_piece`] does and, where its map still cannot be shipped
+    /// ([`shippable`]) or the piece has no boundary to flatten from (only slits of coincident
+    /// vertices), splits it in two ([`crate::cut::bisect`]) and flattens each half the same way, down to
+    /// [`MAX_SPLIT_DEPTH`] splits. The halves are flattened without untangling (a Tutte start, or
+    /// one more split, instead): an untangled start need not be injective. Every split adds
+    /// fewer-triangle pieces, and a single triangle always has a valid map, so this ends; at the
+    /// depth bound the piece is returned as it is (and [`super::charts`] refuses a folded one).
+    fn flatten_or_split(
+        &mut self,
+        part: Part,
+        first: Option<FlatChart>,
+        depth: usize,
+    ) -> Result<Vec<Piece>, Error> {
+        let options = self.options;
+        let whole = Part {
+            mesh: part.mesh.clone(),
+            vertices: part.vertices.clone(),
+            triangles: part.triangles.clone(),
         };
-        let mesh = &piece.mesh;
-        let loops = Topology::build(mesh)?.boundary_loops().to_vec();
-        let piece_graph = EdgeGraph::new(mesh);
-        let mut seam = vec![false; piece_graph.n_edges()];
-        if outer_seam(
-            &piece_graph,
-            &mesh.positions,
-            &loops,
-            Some(&target),
-            &mut seam,
-        )
-        .is_none()
-        {
-            break;
-        }
-        let (seamed, vertices) = cut_piece(mesh, &piece.vertices, &piece_graph, &seam);
-        let mut flat = flatten_chart(&seamed, options, keep_b)?;
-        let before = overlap_count(&piece.flat.report);
-        flat.timings.add(&piece.flat.timings);
-        if overlap_count(&flat.report) >= before {
-            // The seam did not help: keep the map (and mesh) with fewer overlaps.
-            piece.flat.timings = flat.timings;
-            break;
-        }
-        mark_seam(&piece_graph, &seam, &piece.vertices, graph, cut);
-        report.seam_paths += 1;
-        piece = Piece {
-            vertices,
-            triangles: piece.triangles,
-            mesh: seamed,
-            flat,
+        let mut opts = options.clone();
+        opts.refine.untangle = options.refine.untangle && depth == 0;
+        let splittable = |n_triangles: usize| depth < MAX_SPLIT_DEPTH && n_triangles >= 2;
+        let (part, mut timings) = match self.flatten_piece(part, &opts, first) {
+            Ok(piece) if shippable(&piece, options) || !splittable(piece.mesh.n_triangles()) => {
+                return Ok(vec![piece]);
+            }
+            Ok(piece) => (
+                Part {
+                    mesh: piece.mesh,
+                    vertices: piece.vertices,
+                    triangles: piece.triangles,
+                },
+                piece.flat.timings,
+            ),
+            Err(Error::ClosedComponent { .. }) if splittable(whole.mesh.n_triangles()) => {
+                (whole, Timings::default())
+            }
+            Err(e) => return Err(e),
         };
+        let piece_graph = EdgeGraph::new(&part.mesh);
+        let mut split = vec![false; piece_graph.n_edges()];
+        bisect(&piece_graph, &part.mesh.triangles, &mut split);
+        mark_seam(&piece_graph, &split, &part.vertices, self.graph, self.cut);
+        self.report.splits += 1;
+        let opened = cut_along(&part.mesh, &piece_graph, &split);
+        let mut pieces = Vec::new();
+        for component in split_components(&opened.mesh) {
+            let half = Part {
+                vertices: component
+                    .vertices
+                    .iter()
+                    .map(|&v| part.vertices[opened.origin[v as usize] as usize])
+                    .collect(),
+                triangles: component
+                    .triangles
+                    .iter()
+                    .map(|&t| part.triangles[t as usize])
+                    .collect(),
+                mesh: component.mesh,
+            };
+            let mut flat = self.flatten_or_split(half, None, depth + 1)?;
+            // The time of the attempt that was split goes with the first half.
+            if let Some(first) = flat.first_mut() {
+                first.flat.timings.add(&std::mem::take(&mut timings));
+            }
+            pieces.append(&mut flat);
+        }
+        Ok(pieces)
     }
-    Ok(piece)
+}
+
+impl Seamer<'_> {
+    /// Flattens one piece, adding seams while its refinement fails and then while its map overlaps
+    /// itself (see the module doc), with `options` (the seamer's, or a variant of them). Seams are
+    /// recorded in the seamer's `cut` and counted in its report.
+    fn flatten_piece(
+        &mut self,
+        part: Part,
+        options: &Options,
+        first: Option<FlatChart>,
+    ) -> Result<Piece, Error> {
+        let keep_b = self.keep_b;
+        let mut piece = self.flatten_piece_fold_free(part, options, first)?;
+        for _ in 0..MAX_OVERLAP_SEAMS {
+            let Some(target) = overlap_region(&piece, options) else {
+                break;
+            };
+            let mesh = &piece.mesh;
+            let loops = Topology::build(mesh)?.boundary_loops().to_vec();
+            let piece_graph = EdgeGraph::new(mesh);
+            let mut seam = vec![false; piece_graph.n_edges()];
+            if outer_seam(
+                &piece_graph,
+                &mesh.positions,
+                &loops,
+                Some(&target),
+                &mut seam,
+            )
+            .is_none()
+            {
+                break;
+            }
+            let (seamed, vertices) = cut_piece(mesh, &piece.vertices, &piece_graph, &seam);
+            let mut flat = flatten_chart(&seamed, options, keep_b)?;
+            let before = overlap_count(&piece.flat.report);
+            flat.timings.add(&piece.flat.timings);
+            if overlap_count(&flat.report) >= before {
+                // The seam did not help: keep the map (and mesh) with fewer overlaps.
+                piece.flat.timings = flat.timings;
+                break;
+            }
+            mark_seam(&piece_graph, &seam, &piece.vertices, self.graph, self.cut);
+            self.report.seam_paths += 1;
+            piece = Piece {
+                vertices,
+                triangles: piece.triangles,
+                mesh: seamed,
+                flat,
+            };
+        }
+        Ok(piece)
+    }
 }
 
 /// Marks the edges of a piece's `seam` (numbered as `piece_graph`) in the component's `cut`
@@ -435,81 +441,83 @@ fn overlap_region(piece: &Piece, options: &Options) -> Option<Vec<bool>> {
     target.iter().any(|&t| t).then_some(target)
 }
 
-/// Flattens one piece, adding seams while its refinement fails (see the module doc).
-#[allow(clippy::too_many_arguments)]
-fn flatten_piece_fold_free(
-    mut mesh: TriMesh,
-    mut vertices: Vec<u32>,
-    triangles: Vec<u32>,
-    options: &Options,
-    keep_b: bool,
-    mut first: Option<FlatChart>,
-    graph: &EdgeGraph,
-    cut: &mut [bool],
-    report: &mut CutReport,
-) -> Result<Piece, Error> {
-    let mut timings = Timings::default();
-    let mut retries = 0;
-    loop {
-        let mut opts = options.clone();
-        opts.refine.untangle = options.refine.untangle && retries == MAX_RETRIES;
-        let mut flat = match first.take() {
-            Some(done) => done,
-            None => flatten_chart(&mesh, &opts, keep_b)?,
-        };
-        timings.add(&flat.timings);
-        if retries == MAX_RETRIES || !refinement_failed(&flat.report) {
-            flat.timings = timings;
-            return Ok(Piece {
-                vertices,
-                triangles,
-                mesh,
-                flat,
-            });
+impl Seamer<'_> {
+    /// Flattens one piece, adding seams while its refinement fails (see the module doc).
+    fn flatten_piece_fold_free(
+        &mut self,
+        part: Part,
+        options: &Options,
+        mut first: Option<FlatChart>,
+    ) -> Result<Piece, Error> {
+        let keep_b = self.keep_b;
+        let Part {
+            mut mesh,
+            mut vertices,
+            triangles,
+        } = part;
+        let mut timings = Timings::default();
+        let mut retries = 0;
+        loop {
+            let mut opts = options.clone();
+            opts.refine.untangle = options.refine.untangle && retries == MAX_RETRIES;
+            let mut flat = match first.take() {
+                Some(done) => done,
+                None => flatten_chart(&mesh, &opts, keep_b)?,
+            };
+            timings.add(&flat.timings);
+            if retries == MAX_RETRIES || !refinement_failed(&flat.report) {
+                flat.timings = timings;
+                return Ok(Piece {
+                    vertices,
+                    triangles,
+                    mesh,
+                    flat,
+                });
+            }
+            // Seams from where the Tutte start collapses, while it does; one from the farthest
+            // vertex where it does not (but the map failed all the same).
+            let mut added = 0;
+            for _ in 0..MAX_SEAMS {
+                let loops = Topology::build(&mesh)?.boundary_loops().to_vec();
+                let target = tutte_collapsed(&mesh, &loops);
+                let collapsing = target.as_ref().is_some_and(|t| t.iter().any(|&c| c));
+                if !collapsing && added > 0 {
+                    break;
+                }
+                let piece_graph = EdgeGraph::new(&mesh);
+                let mut seam = vec![false; piece_graph.n_edges()];
+                let target = target.as_deref().filter(|_| collapsing);
+                // Collapsed vertices all on the outer loop (a sliver there) give no seam: then
+                // one from the farthest vertex.
+                let placed = outer_seam(&piece_graph, &mesh.positions, &loops, target, &mut seam)
+                    .or_else(|| outer_seam(&piece_graph, &mesh.positions, &loops, None, &mut seam));
+                if placed.is_none() {
+                    break;
+                }
+                mark_seam(&piece_graph, &seam, &vertices, self.graph, self.cut);
+                (mesh, vertices) = cut_piece(&mesh, &vertices, &piece_graph, &seam);
+                self.report.seam_paths += 1;
+                added += 1;
+                if !collapsing {
+                    break;
+                }
+            }
+            if added == 0 {
+                // No seam to add: the last attempt, untangling as the caller asked.
+                if !opts.refine.untangle && options.refine.untangle {
+                    flat = flatten_chart(&mesh, options, keep_b)?;
+                    timings.add(&flat.timings);
+                }
+                flat.timings = timings;
+                return Ok(Piece {
+                    vertices,
+                    triangles,
+                    mesh,
+                    flat,
+                });
+            }
+            retries += 1;
         }
-        // Seams from where the Tutte start collapses, while it does; one from the farthest
-        // vertex where it does not (but the map failed all the same).
-        let mut added = 0;
-        for _ in 0..MAX_SEAMS {
-            let loops = Topology::build(&mesh)?.boundary_loops().to_vec();
-            let target = tutte_collapsed(&mesh, &loops);
-            let collapsing = target.as_ref().is_some_and(|t| t.iter().any(|&c| c));
-            if !collapsing && added > 0 {
-                break;
-            }
-            let piece_graph = EdgeGraph::new(&mesh);
-            let mut seam = vec![false; piece_graph.n_edges()];
-            let target = target.as_deref().filter(|_| collapsing);
-            // Collapsed vertices all on the outer loop (a sliver there) give no seam: then
-            // one from the farthest vertex.
-            let placed = outer_seam(&piece_graph, &mesh.positions, &loops, target, &mut seam)
-                .or_else(|| outer_seam(&piece_graph, &mesh.positions, &loops, None, &mut seam));
-            if placed.is_none() {
-                break;
-            }
-            mark_seam(&piece_graph, &seam, &vertices, graph, cut);
-            (mesh, vertices) = cut_piece(&mesh, &vertices, &piece_graph, &seam);
-            report.seam_paths += 1;
-            added += 1;
-            if !collapsing {
-                break;
-            }
-        }
-        if added == 0 {
-            // No seam to add: the last attempt, untangling as the caller asked.
-            if !opts.refine.untangle && options.refine.untangle {
-                flat = flatten_chart(&mesh, options, keep_b)?;
-                timings.add(&flat.timings);
-            }
-            flat.timings = timings;
-            return Ok(Piece {
-                vertices,
-                triangles,
-                mesh,
-                flat,
-            });
-        }
-        retries += 1;
     }
 }
 
