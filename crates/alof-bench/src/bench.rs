@@ -627,6 +627,7 @@ fn eigen_paths(charts: &[alof::ChartReport]) -> String {
         .iter()
         .map(|c| match c.eigen_method {
             _ if c.eigen_fell_back => "multilevel→direct (fell back)",
+            _ if c.eigen_fine_skipped => "multilevel, finest level skipped (folds)",
             alof::EigenMethod::Multilevel => "multilevel",
             alof::EigenMethod::ShiftInvertLanczos => "direct",
             alof::EigenMethod::Dense => "dense",

@@ -183,6 +183,7 @@ pub struct ChartJson {
     eigen_levels: Vec<usize>,
     eigen_level_iterations: Vec<usize>,
     eigen_fell_back: bool,
+    eigen_fine_skipped: bool,
     eigen_subspace_estimate: Option<f64>,
     factor_nnz: usize,
     factor_ordering: Option<&'static str>,
@@ -218,6 +219,7 @@ impl From<&ChartReport> for ChartJson {
             eigen_levels: c.eigen_levels.clone(),
             eigen_level_iterations: c.eigen_level_iterations.clone(),
             eigen_fell_back: c.eigen_fell_back,
+            eigen_fine_skipped: c.eigen_fine_skipped,
             eigen_subspace_estimate: c.eigen_subspace_estimate,
             factor_nnz: c.factor_nnz,
             factor_ordering: c.factor_ordering.map(|o| o.name()),
@@ -518,7 +520,7 @@ impl Report {
         for (i, ch) in self.charts.iter().enumerate().take(8) {
             let _ = writeln!(
                 s,
-                "  chart {i:<4} {} v, {} t, {} | λ2 {:.3e}, λ3 {:.3e} (mean diag {:.3e}) | {}, {}, {}, residuals {:.1e} {:.1e}",
+                "  chart {i:<4} {} v, {} t, {} | λ2 {:.3e}, λ3 {:.3e} (mean diag {:.3e}) | {}, {}, {}, residuals {:.1e} {:.1e}{}",
                 ch.vertices,
                 ch.triangles,
                 plural(ch.boundary_loops, "loop"),
@@ -529,7 +531,12 @@ impl Report {
                 plural(ch.eigen_steps, "step"),
                 plural(ch.eigen_solves, "solve"),
                 ch.residuals[0],
-                ch.residuals[1]
+                ch.residuals[1],
+                if ch.eigen_fine_skipped {
+                    " (finest level skipped: the coarse map folds, refined from a Tutte start)"
+                } else {
+                    ""
+                }
             );
         }
         if self.charts.len() > 8 {

@@ -32,7 +32,7 @@ fn multilevel_and_direct_give_the_same_map_quality() {
     assert_eq!(d.eigen_method, EigenMethod::ShiftInvertLanczos);
     assert!(c.eigen_levels.len() >= 3 && c.eigen_levels[0] == mesh.n_vertices());
     assert_eq!(c.eigen_level_iterations.len(), c.eigen_levels.len());
-    assert!(d.eigen_levels.is_empty() && !c.eigen_fell_back);
+    assert!(d.eigen_levels.is_empty() && !c.eigen_fell_back && !c.eigen_fine_skipped);
     // The paper's map itself (before refinement) and the final one.
     for (a, b) in [
         (&c.distortion_raw, &d.distortion_raw),
@@ -93,4 +93,31 @@ fn auto_picks_the_solver_by_chart_size() {
         "tiny charts stay dense"
     );
     assert!(!Solver::Direct.multilevel_for(10_000_000, e));
+}
+
+/// Where the refinement runs, a paper's map that folds is replaced by a refined Tutte map, so
+/// the multilevel solve skips its finest level once the prolonged coarse map folds (a cap of
+/// 2.8 rad, nearly a sphere: half its triangles flipped). It does not where the map is kept (a
+/// cap of 2.4 rad, fold-free) or where the paper's map is asked for (`RefineMode::Off`).
+#[test]
+fn the_finest_level_is_skipped_only_where_its_map_would_be_thrown_away() {
+    let options = with_solver(Solver::Multilevel);
+    let folding = alof::shapes::spherical_cap(1.0, 2.8, 60);
+    let r = run(&folding, &options);
+    let c = &r.charts[0];
+    assert!(c.eigen_fine_skipped && !c.eigen_fell_back);
+    assert!(c.distortion_raw.flipped * 4 > folding.n_triangles());
+    assert_eq!(c.eigen_level_iterations[0], 0);
+    assert_eq!((r.distortion.flipped, r.distortion.zero_area), (0, 0));
+    assert_eq!(r.overlaps.overlapping_pairs + r.overlaps.boundary_intersections, 0);
+
+    let mut paper = options.clone();
+    paper.refine.mode = alof::refine::RefineMode::Off;
+    let r = run(&folding, &paper);
+    assert!(!r.charts[0].eigen_fine_skipped);
+    assert!(r.charts[0].eigen_level_iterations[0] > 0);
+
+    let kept = run(&alof::shapes::spherical_cap(1.0, 2.4, 60), &options);
+    assert!(!kept.charts[0].eigen_fine_skipped);
+    assert_eq!(kept.charts[0].distortion_raw.flipped, 0);
 }

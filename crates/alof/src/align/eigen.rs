@@ -234,6 +234,7 @@ fn lanczos(
                 levels: Vec::new(),
                 level_iterations: Vec::new(),
                 multilevel_fell_back: false,
+                fine_skipped: false,
                 subspace_estimate: None,
             });
         }
@@ -353,6 +354,7 @@ fn dense(b: &SparseColMat<u32, f64>) -> Result<Spectrum, Error> {
         levels: Vec::new(),
         level_iterations: Vec::new(),
         multilevel_fell_back: false,
+        fine_skipped: false,
         subspace_estimate: None,
     })
 }

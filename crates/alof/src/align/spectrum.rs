@@ -129,6 +129,11 @@ pub struct Spectrum {
     /// Whether the multilevel solve was tried first and did not converge (then the direct
     /// solve ran and these figures are its).
     pub multilevel_fell_back: bool,
+    /// Whether the multilevel solve stopped before its finest level because the caller's test
+    /// found the map of the prolonged coarse eigenvectors not worth finishing (it folds, so
+    /// the paper's map would be replaced anyway): `vectors`, `eigenvalues` and `residuals`
+    /// are then the prolonged vectors' on the fine B.
+    pub fine_skipped: bool,
 }
 
 /// Options of the multilevel solve, every field with its default.

@@ -15,13 +15,13 @@ use crate::Error;
 use crate::align::aspect::normalize;
 use crate::align::assemble::{assemble, assemble_full};
 use crate::align::eigen::smallest_nonconstant;
-use crate::align::multilevel::smallest_nonconstant_multilevel;
+use crate::align::multilevel::{SkipFine, smallest_nonconstant_multilevel_unless};
 use crate::align::patch::Patches;
 use crate::align::spectrum::Solver;
-use crate::geom::{norm3, sub3, triangle_area_3d};
+use crate::geom::{norm3, signed_area_uv, sub3, triangle_area_3d};
 use crate::mesh::{Topology, TriMesh};
 use crate::metrics::distortion;
-use crate::refine::{RefinePath, refine_chart};
+use crate::refine::{RefineMode, RefinePath, refine_chart};
 
 /// A chart's map from [`flatten_chart`].
 #[derive(Debug)]
@@ -223,6 +223,12 @@ fn fix_half_turn(uv: &mut [[f64; 2]]) {
     }
 }
 
+/// The fraction of flipped triangles above which the map of the prolonged coarse eigenvectors
+/// counts as folding, so that the multilevel solve skips its finest level (the map is replaced
+/// by a refined Tutte map wherever the paper's map folds at all; a quarter leaves a wide
+/// margin against a coarse map that folds where the fine one would not).
+pub(crate) const FOLDED_SKIP_FRACTION: f64 = 0.25;
+
 fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result<FlatChart, Error> {
     let mut t = Timings::default();
     let s = Instant::now();
@@ -259,13 +265,31 @@ fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result
         let nnz_b = (full.nnz() + n) / 2;
         let mean_diag_b = full.mean_diagonal();
         let attempt = Instant::now();
-        let solved = smallest_nonconstant_multilevel(
+        // Where the refinement runs, a paper's map that folds is replaced by a refined Tutte
+        // map: the finest level is not solved when the prolonged coarse map already folds.
+        let folds = |vectors: &[Vec<f64>; 2]| {
+            let mut uv: Vec<[f64; 2]> = vectors[0]
+                .iter()
+                .zip(&vectors[1])
+                .map(|(&u, &v)| [u, v])
+                .collect();
+            normalize(&mesh.positions, &mesh.triangles, &mut uv, true);
+            let flipped = mesh
+                .triangles
+                .iter()
+                .filter(|t| signed_area_uv(t.map(|v| uv[v as usize])) < 0.0)
+                .count();
+            flipped as f64 > FOLDED_SKIP_FRACTION * mesh.n_triangles() as f64
+        };
+        let refining = !options.raw && options.refine.mode != RefineMode::Off;
+        let solved = smallest_nonconstant_multilevel_unless(
             &full,
             &mesh.positions,
             &topo,
             &start,
             &options.eigen,
             &options.eigen.multilevel,
+            refining.then_some(&folds as SkipFine<'_>),
         );
         drop(topo);
         match solved {
@@ -364,6 +388,7 @@ fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result
         eigen_levels: spectrum.levels.clone(),
         eigen_level_iterations: spectrum.level_iterations.clone(),
         eigen_fell_back: spectrum.multilevel_fell_back,
+        eigen_fine_skipped: spectrum.fine_skipped,
         eigen_subspace_estimate: spectrum.subspace_estimate,
         factor_nnz: spectrum.factor_nnz,
         factor_ordering: spectrum.ordering,

@@ -210,6 +210,11 @@ pub struct ChartReport {
     pub eigen_level_iterations: Vec<usize>,
     /// Whether the multilevel solve did not converge and the direct one ran instead.
     pub eigen_fell_back: bool,
+    /// Whether the multilevel solve stopped before its finest level: the map of the coarse
+    /// eigenvectors prolonged to the chart flipped more than a quarter of the triangles, so the
+    /// refinement would start from a Tutte map anyway. The paper's map (and
+    /// λ₂, λ₃, the residuals) are then the prolonged ones.
+    pub eigen_fine_skipped: bool,
     /// The multilevel solve's estimated subspace angle (`None` for the direct paths).
     pub eigen_subspace_estimate: Option<f64>,
     /// Stored values of the Cholesky factor.

@@ -62,6 +62,28 @@ pub fn smallest_nonconstant_multilevel(
     eigen: &EigenOptions,
     options: &MultilevelOptions,
 ) -> Result<Spectrum, Error> {
+    smallest_nonconstant_multilevel_unless(b, points, topo, start, eigen, options, None)
+}
+
+/// The test of [`smallest_nonconstant_multilevel_unless`]: given the two prolonged coarse
+/// eigenvectors on the fine vertices (mean-free, unit), whether the fine solve is not worth
+/// running.
+pub type SkipFine<'a> = &'a (dyn Fn(&[Vec<f64>; 2]) -> bool + Sync);
+
+/// [`smallest_nonconstant_multilevel`], but where `skip_fine` is given and, before the finest
+/// level's iteration, returns true for the eigenvectors of the level below prolonged to the
+/// fine vertices, those are returned instead ([`Spectrum::fine_skipped`]): the finest level
+/// costs most, and a caller that will throw its map away (a map that folds, refined from
+/// another start) need not pay for it.
+pub fn smallest_nonconstant_multilevel_unless(
+    b: &Csr,
+    points: &[[f64; 3]],
+    topo: &Topology,
+    start: &[Vec<f64>],
+    eigen: &EigenOptions,
+    options: &MultilevelOptions,
+    skip_fine: Option<SkipFine<'_>>,
+) -> Result<Spectrum, Error> {
     let n = b.n();
     if points.len() != n || topo.n_vertices() != n {
         return Err(Error::Numerical(format!(
@@ -151,9 +173,19 @@ pub fn smallest_nonconstant_multilevel(
     let mut theta = Vec::new();
     let mut estimate = f64::INFINITY;
     let mut fine_applications = 0;
+    let mut fine_skipped = false;
     for l in (0..=top).rev() {
         if l < top {
             x = multiply(&cycle.interpolations[l].rows, &x);
+        }
+        if l == 0
+            && top > 0
+            && let Some(skip) = skip_fine
+            && skip(&unit_mean_free([x.column(0), x.column(1)]))
+        {
+            iterations.push(0);
+            fine_skipped = true;
+            break;
         }
         let tol = if l == 0 {
             options.tolerance
@@ -182,15 +214,11 @@ pub fn smallest_nonconstant_multilevel(
     }
     let t3 = Instant::now();
     let fine = &cycle.levels[0].b;
-    let mut vectors = [x.column(0), x.column(1)];
+    let vectors = unit_mean_free([x.column(0), x.column(1)]);
     let mut eigenvalues = [0.0; 2];
     let mut residuals = [0.0; 2];
     for k in 0..2 {
-        let v = &mut vectors[k];
-        let mean = v.iter().sum::<f64>() / n as f64;
-        v.iter_mut().for_each(|a| *a -= mean);
-        let norm = v.iter().map(|a| a * a).sum::<f64>().sqrt();
-        v.iter_mut().for_each(|a| *a /= norm);
+        let v = &vectors[k];
         let bv = fine.apply(&Block {
             n,
             m: 1,
@@ -222,8 +250,20 @@ pub fn smallest_nonconstant_multilevel(
         levels: sizes,
         level_iterations: iterations.into_iter().rev().collect(),
         multilevel_fell_back: false,
+        fine_skipped,
         subspace_estimate: Some(estimate),
     })
+}
+
+/// The vectors with their means removed, scaled to unit length.
+fn unit_mean_free(mut vectors: [Vec<f64>; 2]) -> [Vec<f64>; 2] {
+    for v in &mut vectors {
+        let mean = v.iter().sum::<f64>() / v.len().max(1) as f64;
+        v.iter_mut().for_each(|a| *a -= mean);
+        let norm = v.iter().map(|a| a * a).sum::<f64>().sqrt();
+        v.iter_mut().for_each(|a| *a /= norm);
+    }
+    vectors
 }
 
 #[cfg(test)]
