@@ -109,7 +109,10 @@ fn the_finest_level_is_skipped_only_where_its_map_would_be_thrown_away() {
     assert!(c.distortion_raw.flipped * 4 > folding.n_triangles());
     assert_eq!(c.eigen_level_iterations[0], 0);
     assert_eq!((r.distortion.flipped, r.distortion.zero_area), (0, 0));
-    assert_eq!(r.overlaps.overlapping_pairs + r.overlaps.boundary_intersections, 0);
+    assert_eq!(
+        r.overlaps.overlapping_pairs + r.overlaps.boundary_intersections,
+        0
+    );
 
     let mut paper = options.clone();
     paper.refine.mode = alof::refine::RefineMode::Off;
