@@ -533,7 +533,7 @@ impl Report {
                 ch.residuals[0],
                 ch.residuals[1],
                 if ch.eigen_fine_skipped {
-                    " (finest level skipped: the coarse map folds, refined from a Tutte start)"
+                    " (finest level skipped: the coarse map folds)"
                 } else {
                     ""
                 }

@@ -281,7 +281,10 @@ fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result
                 .count();
             flipped as f64 > FOLDED_SKIP_FRACTION * mesh.n_triangles() as f64
         };
-        let refining = !options.raw && options.refine.mode != RefineMode::Off;
+        // Not where the refinement may untangle the paper's map (the seam policy's last
+        // attempt, `CutMode::Off`): that needs the fine map itself.
+        let refining =
+            !options.raw && options.refine.mode != RefineMode::Off && !options.refine.untangle;
         let solved = smallest_nonconstant_multilevel_unless(
             &full,
             &mesh.positions,

@@ -212,8 +212,9 @@ pub struct ChartReport {
     pub eigen_fell_back: bool,
     /// Whether the multilevel solve stopped before its finest level: the map of the coarse
     /// eigenvectors prolonged to the chart flipped more than a quarter of the triangles, so the
-    /// refinement would start from a Tutte map anyway. The paper's map (and
-    /// λ₂, λ₃, the residuals) are then the prolonged ones.
+    /// refinement would start from a Tutte map anyway (only where it does not untangle the
+    /// paper's map). The paper's map, λ₂, λ₃ and the residuals are then the prolonged ones';
+    /// there is no next eigenvalue or subspace estimate.
     pub eigen_fine_skipped: bool,
     /// The multilevel solve's estimated subspace angle (`None` for the direct paths).
     pub eigen_subspace_estimate: Option<f64>,

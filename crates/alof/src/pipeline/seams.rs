@@ -267,31 +267,73 @@ impl Seamer<'_> {
         let mut opts = options.clone();
         opts.refine.untangle = options.refine.untangle && depth == 0;
         let splittable = |n_triangles: usize| depth < MAX_SPLIT_DEPTH && n_triangles >= 2;
-        let (part, mut timings) = match self.flatten_piece(part, &opts, first) {
+        let (part, parent) = match self.flatten_piece(part, &opts, first) {
             Ok(piece) if shippable(&piece, options) || !splittable(piece.mesh.n_triangles()) => {
                 return Ok(vec![piece]);
             }
             Ok(piece) => (
                 Part {
-                    mesh: piece.mesh,
-                    vertices: piece.vertices,
-                    triangles: piece.triangles,
+                    mesh: piece.mesh.clone(),
+                    vertices: piece.vertices.clone(),
+                    triangles: piece.triangles.clone(),
                 },
-                piece.flat.timings,
+                Some(piece),
             ),
             Err(Error::ClosedComponent { .. }) if splittable(whole.mesh.n_triangles()) => {
-                (whole, Timings::default())
+                (whole, None)
             }
             Err(e) => return Err(e),
         };
+        // Where the split goes nowhere (no part smaller: a non-manifold edge joins the sides) or
+        // a part fails, the piece is kept as it was: its cut edges and count are restored.
+        let (cut_before, report_before) = (self.cut.to_vec(), self.report.clone());
+        let split = self.split_and_flatten(&part, depth);
+        match (split, parent) {
+            (Ok(Some(mut pieces)), parent) => {
+                // The time of the attempt that was split goes with the first part.
+                if let (Some(first), Some(parent)) = (pieces.first_mut(), parent) {
+                    first.flat.timings.add(&parent.flat.timings);
+                }
+                Ok(pieces)
+            }
+            (result, Some(parent)) => {
+                self.cut.copy_from_slice(&cut_before);
+                *self.report = report_before;
+                drop(result);
+                Ok(vec![parent])
+            }
+            (Ok(None), None) => Err(Error::ClosedComponent {
+                component: 0,
+                n_vertices: part.mesh.n_vertices(),
+                n_triangles: part.mesh.n_triangles(),
+            }),
+            (Err(e), None) => Err(e),
+        }
+    }
+
+    /// Splits `part` in two ([`crate::cut::bisect`]) and flattens each resulting piece by
+    /// [`Seamer::flatten_or_split`] one level deeper; `None` where no piece is smaller than
+    /// `part`.
+    fn split_and_flatten(
+        &mut self,
+        part: &Part,
+        depth: usize,
+    ) -> Result<Option<Vec<Piece>>, Error> {
         let piece_graph = EdgeGraph::new(&part.mesh);
         let mut split = vec![false; piece_graph.n_edges()];
         bisect(&piece_graph, &part.mesh.triangles, &mut split);
+        let opened = cut_along(&part.mesh, &piece_graph, &split);
+        let components = split_components(&opened.mesh);
+        if components
+            .iter()
+            .any(|c| c.mesh.n_triangles() >= part.mesh.n_triangles())
+        {
+            return Ok(None);
+        }
         mark_seam(&piece_graph, &split, &part.vertices, self.graph, self.cut);
         self.report.splits += 1;
-        let opened = cut_along(&part.mesh, &piece_graph, &split);
         let mut pieces = Vec::new();
-        for component in split_components(&opened.mesh) {
+        for component in components {
             let half = Part {
                 vertices: component
                     .vertices
@@ -305,14 +347,9 @@ impl Seamer<'_> {
                     .collect(),
                 mesh: component.mesh,
             };
-            let mut flat = self.flatten_or_split(half, None, depth + 1)?;
-            // The time of the attempt that was split goes with the first half.
-            if let Some(first) = flat.first_mut() {
-                first.flat.timings.add(&std::mem::take(&mut timings));
-            }
-            pieces.append(&mut flat);
+            pieces.append(&mut self.flatten_or_split(half, None, depth + 1)?);
         }
-        Ok(pieces)
+        Ok(Some(pieces))
     }
 }
 

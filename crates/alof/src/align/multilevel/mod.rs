@@ -236,7 +236,8 @@ pub fn smallest_nonconstant_multilevel_unless(
     Ok(Spectrum {
         vectors,
         eigenvalues,
-        next_eigenvalue: theta.get(2).copied(),
+        // A coarse level's figures are not the fine level's.
+        next_eigenvalue: theta.get(2).copied().filter(|_| !fine_skipped),
         residuals,
         steps: iterations.iter().sum(),
         solves: fine_applications,
@@ -251,7 +252,7 @@ pub fn smallest_nonconstant_multilevel_unless(
         level_iterations: iterations.into_iter().rev().collect(),
         multilevel_fell_back: false,
         fine_skipped,
-        subspace_estimate: Some(estimate),
+        subspace_estimate: (!fine_skipped).then_some(estimate),
     })
 }
 
