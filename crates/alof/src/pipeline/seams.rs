@@ -244,6 +244,14 @@ struct Part {
     triangles: Vec<u32>,
 }
 
+/// A [`Part`] or a [`Piece`]'s mesh and numbering, borrowed (what a split reads).
+#[derive(Clone, Copy)]
+struct PartRef<'a> {
+    mesh: &'a TriMesh,
+    vertices: &'a [u32],
+    triangles: &'a [u32],
+}
+
 impl Seamer<'_> {
     /// Flattens one piece as [`Seamer::flatten_piece`] does and, where its map still cannot be shipped
     /// ([`shippable`]) or the piece has no boundary to flatten from (only slits of coincident
@@ -267,27 +275,30 @@ impl Seamer<'_> {
         let mut opts = options.clone();
         opts.refine.untangle = options.refine.untangle && depth == 0;
         let splittable = |n_triangles: usize| depth < MAX_SPLIT_DEPTH && n_triangles >= 2;
-        let (part, parent) = match self.flatten_piece(part, &opts, first) {
+        let parent = match self.flatten_piece(part, &opts, first) {
             Ok(piece) if shippable(&piece, options) || !splittable(piece.mesh.n_triangles()) => {
                 return Ok(vec![piece]);
             }
-            Ok(piece) => (
-                Part {
-                    mesh: piece.mesh.clone(),
-                    vertices: piece.vertices.clone(),
-                    triangles: piece.triangles.clone(),
-                },
-                Some(piece),
-            ),
-            Err(Error::ClosedComponent { .. }) if splittable(whole.mesh.n_triangles()) => {
-                (whole, None)
-            }
+            Ok(piece) => Some(piece),
+            Err(Error::ClosedComponent { .. }) if splittable(whole.mesh.n_triangles()) => None,
             Err(e) => return Err(e),
+        };
+        let part = match &parent {
+            Some(piece) => PartRef {
+                mesh: &piece.mesh,
+                vertices: &piece.vertices,
+                triangles: &piece.triangles,
+            },
+            None => PartRef {
+                mesh: &whole.mesh,
+                vertices: &whole.vertices,
+                triangles: &whole.triangles,
+            },
         };
         // Where the split goes nowhere (no part smaller: a non-manifold edge joins the sides) or
         // a part fails, the piece is kept as it was: its cut edges and count are restored.
         let (cut_before, report_before) = (self.cut.to_vec(), self.report.clone());
-        let split = self.split_and_flatten(&part, depth);
+        let split = self.split_and_flatten(part, depth);
         match (split, parent) {
             (Ok(Some(mut pieces)), parent) => {
                 // The time of the attempt that was split goes with the first part.
@@ -296,16 +307,15 @@ impl Seamer<'_> {
                 }
                 Ok(pieces)
             }
-            (result, Some(parent)) => {
+            (_, Some(parent)) => {
                 self.cut.copy_from_slice(&cut_before);
                 *self.report = report_before;
-                drop(result);
                 Ok(vec![parent])
             }
             (Ok(None), None) => Err(Error::ClosedComponent {
                 component: 0,
-                n_vertices: part.mesh.n_vertices(),
-                n_triangles: part.mesh.n_triangles(),
+                n_vertices: whole.mesh.n_vertices(),
+                n_triangles: whole.mesh.n_triangles(),
             }),
             (Err(e), None) => Err(e),
         }
@@ -316,13 +326,13 @@ impl Seamer<'_> {
     /// `part`.
     fn split_and_flatten(
         &mut self,
-        part: &Part,
+        part: PartRef<'_>,
         depth: usize,
     ) -> Result<Option<Vec<Piece>>, Error> {
-        let piece_graph = EdgeGraph::new(&part.mesh);
+        let piece_graph = EdgeGraph::new(part.mesh);
         let mut split = vec![false; piece_graph.n_edges()];
         bisect(&piece_graph, &part.mesh.triangles, &mut split);
-        let opened = cut_along(&part.mesh, &piece_graph, &split);
+        let opened = cut_along(part.mesh, &piece_graph, &split);
         let components = split_components(&opened.mesh);
         if components
             .iter()
@@ -330,7 +340,7 @@ impl Seamer<'_> {
         {
             return Ok(None);
         }
-        mark_seam(&piece_graph, &split, &part.vertices, self.graph, self.cut);
+        mark_seam(&piece_graph, &split, part.vertices, self.graph, self.cut);
         self.report.splits += 1;
         let mut pieces = Vec::new();
         for component in components {
