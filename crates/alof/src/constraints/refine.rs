@@ -6,7 +6,10 @@
 //! e the symmetric Dirichlet density, one row r per pin coordinate (a = (1, 0) or (0, 1), d the
 //! target's coordinate), per segment vertex coordinate, and per vertex on a line (a its unit
 //! normal, d its offset), w_r its weight, minimised by the refinement of the free map
-//! (SLIM, then projected Newton; the injective line search; the scaffold against overlaps).
+//! (the injective line search, the scaffold against overlaps). With pins and segments only,
+//! SLIM's isotropic global step (one N×N matrix for u and v), the soft rows in it exactly;
+//! with a line, SLIM then projected Newton on the coupled 2N×2N system (measurements:
+//! docs/constraints.md).
 //!
 //! Scale: the symmetric Dirichlet energy is smallest at an isometry, but the targets are in the
 //! user's UV units. The chart's 3D positions are therefore scaled by σ, the scale of the
@@ -24,7 +27,7 @@
 use crate::Error;
 use crate::geom::{norm3, signed_area_uv, sub3, triangle_area_3d};
 use crate::metrics::distortion;
-use crate::refine::slim::{SlimOptions, SoftRow, minimize_with_targets};
+use crate::refine::slim::{SlimOptions, SoftRow, minimize_with_targets, soft_rows_isotropic};
 use crate::refine::{Energy, RefineOptions, injective};
 
 use super::point::Similarity;
@@ -141,7 +144,9 @@ pub(crate) fn refine_constrained(
         refresh_every: 1,
         newton_below: 1e-2,
         excess_tolerance: 0.0,
-        isotropic: false,
+        // Pins and segments only: the isotropic step. A line's one-row penalty in it is only
+        // bounded, and slowed it down (docs/constraints.md).
+        isotropic: soft_rows_isotropic(&rows),
         prevent_overlaps: prevent,
     };
     let outcome = minimize_with_targets(&scaled, triangles, &mut candidate, &slim, &rows)?;

@@ -82,8 +82,9 @@ pub struct SlimOptions {
     /// The global step with an isotropic proxy: W_f replaced by w_f I, w_f² = ½ ‖W_f‖²_F (the
     /// mean of SLIM's two w_i²), and the target moved to T_f = J_f − ∂e/∂J / (2 w_f²), so that
     /// the fixed point is still a stationary point of E. u and v then share one N×N matrix
-    /// instead of the 2N×2N one, whose 2×2 blocks cost about 8× the factorization flops. Not
-    /// with soft rows (which couple u and v) and not with Newton steps.
+    /// instead of the 2N×2N one, whose 2×2 blocks cost about 8× the factorization flops. Soft
+    /// rows enter it isotropically too (`System::add_soft_isotropic`), exactly where
+    /// [`soft_rows_isotropic`] holds; no Newton steps.
     pub isotropic: bool,
     /// Stop also when a refreshed step lowers the energy by less than this fraction of its
     /// excess over an isometry, E − E_iso (E_iso = [`Energy::isometric_density`] × area);
@@ -112,6 +113,23 @@ pub struct SoftRow {
     pub d: f64,
     /// Weight w (area units per UV unit²: the energy's units over the residual's).
     pub w: f64,
+}
+
+/// Whether every vertex's rows in `rows` sum to an isotropic penalty, Σ w a aᵀ = c I (pins and
+/// segment vertices: a row along u and one along v of the same weight), so that the isotropic
+/// step ([`SlimOptions::isotropic`]) carries them exactly. A point on a line (one row) is not.
+pub fn soft_rows_isotropic(rows: &[SoftRow]) -> bool {
+    let mut h: std::collections::HashMap<u32, [f64; 3]> = Default::default();
+    for r in rows {
+        let e = h.entry(r.vertex).or_default();
+        e[0] += r.w * r.a[0] * r.a[0];
+        e[1] += r.w * r.a[0] * r.a[1];
+        e[2] += r.w * r.a[1] * r.a[1];
+    }
+    h.values().all(|e| {
+        let tol = 1e-12 * (e[0] + e[2]);
+        e[1].abs() <= tol && (e[0] - e[2]).abs() <= tol
+    })
 }
 
 /// Σ w (a·x_v − d)² over `rows`.
@@ -423,6 +441,10 @@ impl System {
         newton: bool,
     ) {
         let n = self.n;
+        if self.isotropic {
+            self.add_soft_isotropic(soft, uv, rhs, matrix);
+            return;
+        }
         let s = if newton { 2.0 } else { 1.0 };
         for r in soft {
             let v = r.vertex as usize;
@@ -445,6 +467,55 @@ impl System {
             };
             rhs[v] += scale * r.a[0];
             rhs[n + v] += scale * r.a[1];
+        }
+    }
+
+    /// The soft rows in the isotropic step: per vertex v with rows, the penalty's Hessian
+    /// H_v = Σ 2 w a aᵀ is replaced by 2 c_v I, c_v = λ_max(Σ w a aᵀ) (exact for a pin, whose
+    /// two rows make Σ w a aᵀ = w I; a majorant for a line), and its target moved to
+    /// y_v = x_v − g_v / c_v, g_v = Σ w (a·x_v − d) a, so that the proxy c_v ‖x − y_v‖² has the
+    /// penalty's gradient at the current map: the fixed point is still a stationary point of
+    /// the energy plus the penalty. Adds c_v to the shared matrix (`matrix`) and c_v y_v to the
+    /// right-hand sides of u and v.
+    fn add_soft_isotropic(
+        &mut self,
+        soft: &[SoftRow],
+        uv: &[[f64; 2]],
+        rhs: &mut [f64],
+        matrix: bool,
+    ) {
+        let n = self.n;
+        // Per vertex: Σ w a aᵀ (as [h00, h01, h11]) and g_v, in the rows' order.
+        let mut per_vertex: Vec<(u32, [f64; 3], [f64; 2])> = Vec::new();
+        let mut at: std::collections::HashMap<u32, usize> = Default::default();
+        for r in soft {
+            let v = r.vertex as usize;
+            let k = *at.entry(r.vertex).or_insert_with(|| {
+                per_vertex.push((r.vertex, [0.0; 3], [0.0; 2]));
+                per_vertex.len() - 1
+            });
+            let (_, h, g) = &mut per_vertex[k];
+            h[0] += r.w * r.a[0] * r.a[0];
+            h[1] += r.w * r.a[0] * r.a[1];
+            h[2] += r.w * r.a[1] * r.a[1];
+            let res = r.w * (r.a[0] * uv[v][0] + r.a[1] * uv[v][1] - r.d);
+            g[0] += res * r.a[0];
+            g[1] += res * r.a[1];
+        }
+        for (v, h, g) in per_vertex {
+            let v = v as usize;
+            // λ_max of the symmetric 2×2 [h00 h01; h01 h11].
+            let mean = 0.5 * (h[0] + h[2]);
+            let c = mean + (0.25 * (h[0] - h[2]).powi(2) + h[1] * h[1]).sqrt();
+            if !(c > 0.0) {
+                continue;
+            }
+            if matrix {
+                let slot = self.slot(v, v);
+                self.matrix.val_mut()[slot] += c;
+            }
+            rhs[v] += c * uv[v][0] - g[0];
+            rhs[n + v] += c * uv[v][1] - g[1];
         }
     }
 
@@ -666,9 +737,8 @@ pub fn minimize_with_targets(
     let mut combined: Option<(Frames, Vec<[u32; 3]>)> = None;
     let mut global: Option<Global> = None;
     let refresh_every = options.refresh_every.max(1);
-    // The isotropic step cannot carry the soft rows' u–v coupling; Newton's Hessian is not
-    // isotropic either.
-    let isotropic = options.isotropic && soft.is_empty();
+    // Newton's Hessian is not isotropic.
+    let isotropic = options.isotropic;
     let newton_allowed =
         !isotropic && options.energy == Energy::SymmetricDirichlet && options.newton_below > 0.0;
     let mut newton = false;
