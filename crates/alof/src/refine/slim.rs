@@ -507,7 +507,7 @@ impl System {
             // λ_max of the symmetric 2×2 [h00 h01; h01 h11].
             let mean = 0.5 * (h[0] + h[2]);
             let c = mean + (0.25 * (h[0] - h[2]).powi(2) + h[1] * h[1]).sqrt();
-            if !(c > 0.0) {
+            if c.is_nan() || c <= 0.0 {
                 continue;
             }
             if matrix {
