@@ -352,7 +352,7 @@ pub fn run(args: &BenchEditArgs) -> Result<()> {
                         &mut r.round_trip,
                     ));
                     rows.push(row(
-                        format!("{count} pins: … of which refinement (`Prepared::solve`)"),
+                        format!("{count} pins: … of which refinement (`Prepared::solve_following`)"),
                         &mut r.solve,
                     ));
                     if count == 3 {

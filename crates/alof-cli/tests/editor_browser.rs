@@ -391,10 +391,13 @@ fn pin_drag_and_screenshot_in_headless_chromium() {
     let uv = uv_of(&st["uv"]);
     assert!(max_rel_diff(&uv, &before) > 1e-3, "the map did not change");
     // The server's map is the library's for the constraints the page sent (refined: the drag
-    // ended)…
+    // ended), up to the refinement's tolerance: the server refines from its last refined map
+    // (`Prepared::solve_following`), the library here from scratch (`Prepared::solve`), and
+    // the two minima differ by the free part's near-rigid motions (within 6.7e-3 of the
+    // extent in `a_following_solve_reaches_the_minimum_of_a_solve_from_scratch`)…
     let lib = library_refined_uv(&raw, &st["constraints"]);
     let diff = max_rel_diff(&uv, &lib);
-    assert!(diff < 1e-9, "server and library differ by {diff:e}");
+    assert!(diff < 2e-2, "server and library differ by {diff:e}");
     // … and the page shows it (its f32 buffer).
     let page: Vec<f64> = driver
         .script("return Array.from(window.alofEditor.uv)")

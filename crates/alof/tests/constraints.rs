@@ -1299,3 +1299,86 @@ fn a_refined_line_constraint_holds_too() {
     );
     assert!(worst <= 1e-4 * e, "residual {:e} of the extent", worst / e);
 }
+
+/// A drag in the editor: after a refined solve, the targets move a little and the refinement
+/// starts from the last refined map (`solve_following`, the kept factor first). It must land
+/// near the minimum a solve from scratch reaches: fold-free, overlap-free, residuals as small,
+/// L² and the map within a small fraction of the cold one's.
+#[test]
+fn a_following_solve_reaches_the_minimum_of_a_solve_from_scratch() {
+    let mesh = bumpy_disk_with_holes(6000, 3, 7);
+    let p = Parameterizer::new(&raw(&mesh), &surface()).unwrap();
+    let free = p.charts().next().unwrap().free_uv().to_vec();
+    let e = extent(&free);
+    let spots = [
+        [0.15, 0.15],
+        [0.85, 0.2],
+        [0.5, 0.85],
+        [0.3, 0.5],
+        [0.7, 0.6],
+    ];
+    for count in [3, 5] {
+        let locals: Vec<usize> = spots[..count]
+            .iter()
+            .map(|q| nearest(&free, q[0], q[1]))
+            .collect();
+        let mut targets: Vec<[f64; 2]> = locals.iter().map(|&l| free[l]).collect();
+        let start = pins_at(&p, &locals, &targets);
+        let following = p.prepare(&start, &ConstraintOptions::default()).unwrap();
+        let cold = p.prepare(&start, &ConstraintOptions::default()).unwrap();
+        following.solve(&start).unwrap();
+        for k in 0..4 {
+            let a = k as f64 * 1.3;
+            targets[0] = [
+                targets[0][0] + 0.02 * e * a.cos(),
+                targets[0][1] + 0.02 * e * a.sin(),
+            ];
+            let c = pins_at(&p, &locals, &targets);
+            let warm = following.solve_following(&c).unwrap();
+            let fresh = cold.solve(&c).unwrap();
+            let (w, f) = (&warm.charts[0], &fresh.charts[0]);
+            let started = w
+                .refined
+                .as_ref()
+                .and_then(|r| r.as_ref().ok())
+                .map(|r| r.start);
+            assert_eq!(
+                started,
+                Some(alof::constraints::PinnedStart::Previous),
+                "{count} pins, drag {k}"
+            );
+            assert_eq!((w.distortion.flipped, w.distortion.zero_area), (0, 0));
+            assert_eq!(
+                w.overlaps.overlapping_pairs + w.overlaps.boundary_intersections,
+                0
+            );
+            let worst = |m: &alof::constraints::ConstrainedMap| {
+                m.residuals.iter().map(|r| r.max).fold(0.0, f64::max)
+            };
+            let moved = relative_difference(&warm.uv, &fresh.uv);
+            eprintln!(
+                "{count} pins, drag {k}: L2 {:.6} (from scratch {:.6}), residual {:.1e} ({:.1e}) \
+                 of the extent, maps {moved:.1e} apart",
+                w.distortion.l2,
+                f.distortion.l2,
+                worst(&warm) / e,
+                worst(&fresh) / e
+            );
+            assert!(
+                worst(&warm) <= 1e-3 * e,
+                "drag {k}: residual {:e}",
+                worst(&warm)
+            );
+            assert!(
+                (w.distortion.l2 - f.distortion.l2).abs() <= 1e-3 * f.distortion.l2,
+                "drag {k}: L2 {} against {} from scratch",
+                w.distortion.l2,
+                f.distortion.l2
+            );
+            assert!(
+                moved <= 1e-2,
+                "drag {k}: the maps differ by {moved:e} of their extent"
+            );
+        }
+    }
+}

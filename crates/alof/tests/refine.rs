@@ -262,6 +262,7 @@ fn the_scaffold_keeps_a_self_overlapping_ramp_overlap_free() {
             excess_tolerance: 0.0,
             isotropic: false,
             prevent_overlaps: prevent,
+            warm: false,
         };
         let mut uv = start.clone();
         let outcome = minimize(&mesh.positions, &mesh.triangles, &mut uv, &options).unwrap();
@@ -301,6 +302,7 @@ fn the_isotropic_step_reaches_the_coupled_steps_optimum_from_a_near_isometric_st
             excess_tolerance: 0.0,
             isotropic,
             prevent_overlaps: false,
+            warm: false,
         };
         let mut uv = start.clone();
         let outcome = minimize(&mesh.positions, &mesh.triangles, &mut uv, &options).unwrap();

@@ -188,9 +188,11 @@ impl<'p> Session<'p> {
     /// prepared basis when only targets and offsets changed, prepares otherwise. On any error
     /// the state is left as it was.
     ///
-    /// With `refine`, the map is then refined ([`alof::constraints::Prepared::solve`]: fold-free
-    /// and overlap-free, the map `save` writes) instead of left as the paper's constrained solve
-    /// (the live update during a drag).
+    /// With `refine`, the map is then refined (fold-free and overlap-free) instead of left as
+    /// the paper's constrained solve (the live update during a drag): from the last refined
+    /// map where only the targets moved ([`alof::constraints::Prepared::solve_following`]),
+    /// which agrees with the map `save` writes ([`alof::constraints::Prepared::solve`], from
+    /// scratch) up to the refinement's tolerance.
     pub fn solve(
         &mut self,
         constraints: Constraints,
@@ -237,7 +239,7 @@ impl<'p> Session<'p> {
         if refine {
             let start = Instant::now();
             uv = prepared
-                .solve(&constraints)
+                .solve_following(&constraints)
                 .map_err(StateError::from_constraints)?
                 .uv;
             refine_time = Some(start.elapsed());

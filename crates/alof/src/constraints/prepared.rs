@@ -1,6 +1,7 @@
 //! The whole-mesh constrained solve: charts prepared once ([`Parameterizer`]), constraints
 //! prepared once per structure ([`Prepared`]), solved again for every new set of targets.
 
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use crate::Error;
@@ -17,10 +18,10 @@ use crate::pipeline::{
 use super::chart::ChartSystem;
 use super::linear::{LinearRows, PreparedLinear, gauge};
 use super::point::{PreparedPins, Similarity, fit_affine, spread};
-use super::refine::{PinnedRefinement, PinnedStart, refine_constrained};
+use super::refine::{PinnedRefinement, PinnedStart, Reuse, refine_constrained};
 use super::spec::{ConstraintKind, Constraints, UnitLine, describe, validate_values};
 use super::{ConstraintError, ConstraintOptions, Warning};
-use crate::refine::slim::SoftRow;
+use crate::refine::slim::{SoftRow, StepCache};
 use crate::refine::{RefineMode, RefinePath, RefineReport};
 
 /// One chart of the pipeline ([`crate::pipeline`]), ready for constrained solves.
@@ -261,6 +262,8 @@ impl Parameterizer {
                 free_spread: None,
                 target_spread: None,
                 prepare_time: Duration::ZERO,
+                refine_cache: StepCache::default(),
+                last: Mutex::new(None),
             };
             if !lines.is_empty() {
                 collapsing_triangles(chart.number, system, &lines, constraints, &mut warnings);
@@ -391,7 +394,9 @@ impl Parameterizer {
                         match r {
                             Ok(p) => {
                                 rr.path = match p.start {
-                                    PinnedStart::Constrained => RefinePath::RefinedFromPaper,
+                                    PinnedStart::Constrained | PinnedStart::Previous => {
+                                        RefinePath::RefinedFromPaper
+                                    }
                                     PinnedStart::FreeMoved => RefinePath::RefinedFromFreeMap,
                                 };
                                 rr.iterations = p.iterations;
@@ -716,6 +721,18 @@ struct ChartPlan {
     free_spread: Option<f64>,
     target_spread: Option<f64>,
     prepare_time: Duration,
+    /// The refinement's global-step system, kept from one solve to the next.
+    refine_cache: StepCache,
+    /// The last refined solve of this chart ([`Prepared::solve_following`]).
+    last: Mutex<Option<LastSolve>>,
+}
+
+/// A pinned chart's last refined solve: the paper's constrained map and its refinement (chart
+/// vertices, UV units).
+#[derive(Debug)]
+struct LastSolve {
+    constrained: Vec<[f64; 2]>,
+    refined: Vec<[f64; 2]>,
 }
 
 /// Constraints prepared on a [`Parameterizer`]: every constrained chart factored and its basis
@@ -1036,9 +1053,34 @@ impl Prepared<'_> {
         }
     }
 
-    /// [`Prepared::update_uv`] plus the residual of every constraint and the distortion of
-    /// every chart and of the whole map.
+    /// [`Prepared::update_uv`] plus the refinement of every constrained chart, the residual of
+    /// every constraint and the distortion of every chart and of the whole map. Each chart's
+    /// refinement starts afresh (from the paper's constrained map, or the free map moved onto
+    /// the pins), so the map depends on `constraints` only.
     pub fn solve(&self, constraints: &Constraints) -> Result<ConstrainedMap, ConstraintError> {
+        self.solve_with(constraints, false)
+    }
+
+    /// [`Prepared::solve`] for targets that changed a little since the last solve (a drag in
+    /// the editor): each chart's refinement starts from the last solve's refined map moved by
+    /// the change of the paper's constrained map, x₀ = R_last + (C_new − C_last), where that
+    /// is fold-free (and overlap-free where overlaps are prevented), and its first steps reuse
+    /// the last solve's factor ([`PinnedStart::Previous`]). The result is the same minimum up
+    /// to the refinement's tolerance, at a fraction of the cost; it depends on the order of
+    /// the solves, so maps meant to be reproduced come from [`Prepared::solve`]. Without a last
+    /// solve, or where x₀ is not valid, as [`Prepared::solve`].
+    pub fn solve_following(
+        &self,
+        constraints: &Constraints,
+    ) -> Result<ConstrainedMap, ConstraintError> {
+        self.solve_with(constraints, true)
+    }
+
+    fn solve_with(
+        &self,
+        constraints: &Constraints,
+        following: bool,
+    ) -> Result<ConstrainedMap, ConstraintError> {
         let owner = self.owner;
         let mesh = &owner.clean.mesh;
         let mut uv = vec![[f64::NAN; 2]; mesh.n_vertices()];
@@ -1076,17 +1118,33 @@ impl Prepared<'_> {
                 _ => None,
             };
             if let Some(soft) = soft {
-                refined = Some(
-                    refine_constrained(
-                        &m.positions,
-                        &m.triangles,
-                        system.free_uv(),
-                        &soft,
-                        &mut local,
-                        refine,
-                    )
-                    .map_err(|e| e.to_string()),
+                let constrained = local.clone();
+                let mut last = plan.last.lock().unwrap_or_else(|e| e.into_inner());
+                let previous = last.as_ref().filter(|_| following).map(|l| {
+                    (0..local.len())
+                        .map(|i| {
+                            let (r, c, n) = (l.refined[i], l.constrained[i], constrained[i]);
+                            [r[0] + (n[0] - c[0]), r[1] + (n[1] - c[1])]
+                        })
+                        .collect::<Vec<_>>()
+                });
+                let outcome = refine_constrained(
+                    &m.positions,
+                    &m.triangles,
+                    system.free_uv(),
+                    &soft,
+                    &mut local,
+                    refine,
+                    Reuse {
+                        cache: Some(&plan.refine_cache),
+                        previous: previous.as_deref(),
+                    },
                 );
+                *last = outcome.is_ok().then(|| LastSolve {
+                    constrained,
+                    refined: local.clone(),
+                });
+                refined = Some(outcome.map_err(|e| e.to_string()));
                 for (&v, p) in chart.vertices.iter().zip(&local) {
                     uv[v as usize] = *p;
                 }

@@ -27,13 +27,29 @@
 use crate::Error;
 use crate::geom::{norm3, signed_area_uv, sub3, triangle_area_3d};
 use crate::metrics::distortion;
-use crate::refine::slim::{SlimOptions, SoftRow, minimize_with_targets, soft_rows_isotropic};
+use crate::refine::slim::{
+    SlimOptions, SoftRow, StepCache, minimize_with_targets_cached, soft_rows_isotropic,
+};
 use crate::refine::{Energy, RefineOptions, injective};
 
 use super::point::Similarity;
 
 /// μ_r in units of the energy's stiffness at one vertex (A / (N ℓ²)).
 pub const PIN_STIFFNESS: f64 = 1e4;
+
+/// The relative stop of a start from the last solve ([`PinnedStart::Previous`]), in units of
+/// [`RefineOptions::tolerance`].
+pub const WARM_TOLERANCE_FACTOR: f64 = 10.0;
+
+/// What a pinned chart's refinement may reuse from the last one (the same chart, other targets).
+#[derive(Clone, Copy, Default)]
+pub(crate) struct Reuse<'a> {
+    /// Keeps the chart's global-step system for the next call.
+    pub cache: Option<&'a StepCache>,
+    /// Where given and fold-free (and overlap-free where overlaps are prevented), the start
+    /// instead, refined with the kept factor first ([`SlimOptions::warm`]).
+    pub previous: Option<&'a [[f64; 2]]>,
+}
 
 /// Where the refinement of a pinned chart started.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -43,6 +59,10 @@ pub enum PinnedStart {
     /// The free map moved onto the pins by a similarity (the constrained map folded or
     /// overlapped).
     FreeMoved,
+    /// The last solve's refined map moved by the change of the constrained map since then
+    /// (`Prepared::solve_following`): fold-free and overlap-free, and close to the new
+    /// optimum for a small change of the targets.
+    Previous,
 }
 
 /// What the refinement of a pinned chart did.
@@ -61,7 +81,8 @@ pub struct PinnedRefinement {
 /// with a row along u and one along v of the same weight) give the similarity of the scale
 /// and of the moved-free-map start; with fewer than 2 pins the scale is the constrained map's
 /// (its UV area over the surface area), and it must be the start. Leaves `uv` as it was and
-/// returns an error where no fold-free start exists or the refinement fails.
+/// returns an error where no fold-free start exists or the refinement fails. `reuse` carries
+/// what the chart's last refinement left ([`Reuse`]).
 pub(crate) fn refine_constrained(
     positions: &[[f64; 3]],
     triangles: &[[u32; 3]],
@@ -69,7 +90,9 @@ pub(crate) fn refine_constrained(
     rows: &[SoftRow],
     uv: &mut [[f64; 2]],
     options: &RefineOptions,
+    reuse: Reuse<'_>,
 ) -> Result<PinnedRefinement, Error> {
+    let Reuse { cache, previous } = reuse;
     let pins = pins_of(rows);
     let f: Vec<[f64; 2]> = pins.iter().map(|p| free[p.0 as usize]).collect();
     let t: Vec<[f64; 2]> = pins.iter().map(|p| p.1).collect();
@@ -102,9 +125,10 @@ pub(crate) fn refine_constrained(
         let d = distortion(positions, triangles, m, triangles);
         d.flipped == 0 && d.zero_area == 0
     };
-    let (mut candidate, start) = if valid(uv)
-        && (!options.prevent_overlaps || injective(uv, triangles))
-    {
+    let near = |m: &[[f64; 2]]| valid(m) && (!options.prevent_overlaps || injective(m, triangles));
+    let (mut candidate, start) = if let Some(previous) = previous.filter(|p| near(p)) {
+        (previous.to_vec(), PinnedStart::Previous)
+    } else if near(uv) {
         (uv.to_vec(), PinnedStart::Constrained)
     } else {
         let Some(sim) = sim else {
@@ -132,7 +156,7 @@ pub(crate) fn refine_constrained(
     // The constrained start was checked above; the moved free map is injective where the
     // free map is.
     let prevent = options.prevent_overlaps
-        && (start == PinnedStart::Constrained || injective(&candidate, triangles));
+        && (start != PinnedStart::FreeMoved || injective(&candidate, triangles));
     let scaled: Vec<[f64; 3]> = positions
         .iter()
         .map(|p| [p[0] * sigma, p[1] * sigma, p[2] * sigma])
@@ -140,7 +164,13 @@ pub(crate) fn refine_constrained(
     let slim = SlimOptions {
         energy: Energy::SymmetricDirichlet,
         max_iterations: options.max_iterations,
-        tolerance: options.tolerance,
+        // From the last solve's minimum, moved: the steps that remain gain little, and a drag
+        // wants the map back soon (docs/editor.md, "Latency").
+        tolerance: if start == PinnedStart::Previous {
+            WARM_TOLERANCE_FACTOR * options.tolerance
+        } else {
+            options.tolerance
+        },
         refresh_every: 1,
         newton_below: 1e-2,
         excess_tolerance: 0.0,
@@ -148,8 +178,10 @@ pub(crate) fn refine_constrained(
         // bounded, and slowed it down (docs/constraints.md).
         isotropic: soft_rows_isotropic(&rows),
         prevent_overlaps: prevent,
+        warm: start == PinnedStart::Previous,
     };
-    let outcome = minimize_with_targets(&scaled, triangles, &mut candidate, &slim, &rows)?;
+    let outcome =
+        minimize_with_targets_cached(&scaled, triangles, &mut candidate, &slim, &rows, cache)?;
     if !valid(&candidate) {
         return Err(Error::Numerical(
             "the refined constrained map has flipped or zero-area triangles".into(),

@@ -350,6 +350,7 @@ fn minimize_and_score(
         // starts it needed more iterations and stalled on a tube (see `slim`).
         isotropic: from_paper,
         prevent_overlaps: options.prevent_overlaps && injective(candidate, triangles),
+        warm: false,
     };
     let outcome = slim::minimize(positions, triangles, candidate, &slim_options)?;
     normalize(positions, triangles, candidate, false);

@@ -97,6 +97,47 @@ pub struct SlimOptions {
     /// self-intersection): the free space around the chart is triangulated
     /// ([`super::scaffold`]) and the scaffold's triangles join the energy and the step bound.
     pub prevent_overlaps: bool,
+    /// The start is close to the minimum of the last call with the same cache
+    /// ([`minimize_with_targets_cached`]: the same chart, other soft targets). Where the cache
+    /// holds that call's isotropic SLIM factor, the first steps reuse it (lagged, as
+    /// `refresh_every` does, refreshed every [`WARM_REFRESH`] steps): its weights are those
+    /// of a nearby minimum. Otherwise an ordinary start.
+    pub warm: bool,
+}
+
+/// Lagged steps of a warm start ([`SlimOptions::warm`]) between refreshes of the factor.
+pub const WARM_REFRESH: usize = 4;
+
+/// A chart's global-step system kept from one minimisation of the chart alone (no scaffold) to
+/// the next ([`minimize_with_targets_cached`]): its pattern, symbolic analysis and factor are
+/// built once; the next call refreshes the values. For refining one chart again and again with
+/// other soft targets (the editor's refined map after each drag).
+#[derive(Default)]
+pub struct StepCache(std::sync::Mutex<Option<Global>>);
+
+impl std::fmt::Debug for StepCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let held = self.0.lock().map(|g| g.is_some()).unwrap_or(false);
+        f.debug_struct("StepCache").field("held", &held).finish()
+    }
+}
+
+impl StepCache {
+    /// The kept system, where it was built for `n` vertices, `n_triangles` triangles and the
+    /// same kind of step; moved out (the cache is empty until [`StepCache::put`]).
+    fn take(&self, n: usize, n_triangles: usize, isotropic: bool) -> Option<Global> {
+        let mut held = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        let fits = held.as_ref().is_some_and(|g| {
+            g.system.n == n
+                && g.system.slots.len() == n_triangles
+                && g.system.isotropic == isotropic
+        });
+        if fits { held.take() } else { None }
+    }
+
+    fn put(&self, global: Global) {
+        *self.0.lock().unwrap_or_else(|e| e.into_inner()) = Some(global);
+    }
 }
 
 /// A soft linear target of the refinement: the penalty w (a·x_v − d)² on the UV x_v of chart
@@ -660,6 +701,21 @@ impl Global {
     fn expire(&mut self) {
         self.stale = true;
     }
+
+    /// A kept system made ready for a new minimisation: SLIM steps; with `warm`, where the kept
+    /// factor is a current SLIM factor, the first steps reuse it (lagged, refreshed every
+    /// [`WARM_REFRESH`]), otherwise the first step refreshes.
+    fn reset(&mut self, refresh_every: usize, warm: bool) {
+        self.age = 0;
+        let lagged = warm && !self.newton && !self.stale && self.factor.is_some();
+        self.newton = false;
+        self.stale = !lagged;
+        self.refresh_every = if lagged {
+            refresh_every.max(WARM_REFRESH)
+        } else {
+            refresh_every
+        };
+    }
 }
 
 /// Largest step t ∈ (0, ∞] along `dir` before some triangle's signed UV area reaches zero.
@@ -713,6 +769,22 @@ pub fn minimize_with_targets(
     uv: &mut [[f64; 2]],
     options: &SlimOptions,
     soft: &[SoftRow],
+) -> Result<SlimOutcome, Error> {
+    minimize_with_targets_cached(positions, triangles, uv, options, soft, None)
+}
+
+/// [`minimize_with_targets`], with the chart's global-step system taken from `cache` where it
+/// holds one for this chart and put back there at the end (while no scaffold is built, the
+/// system is the chart's alone, the same from one call to the next). Without
+/// [`SlimOptions::warm`], the steps are those of an uncached call up to the fill-reducing
+/// ordering, which is the one chosen at the first call.
+pub fn minimize_with_targets_cached(
+    positions: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    uv: &mut [[f64; 2]],
+    options: &SlimOptions,
+    soft: &[SoftRow],
+    cache: Option<&StepCache>,
 ) -> Result<SlimOutcome, Error> {
     let n = positions.len();
     let frames = Frames::new(positions, triangles);
@@ -780,6 +852,13 @@ pub fn minimize_with_targets(
             Some((f, t)) => (f, t),
             None => (&frames, triangles),
         };
+        if global.is_none()
+            && combined.is_none()
+            && let Some(mut kept) = cache.and_then(|c| c.take(n, triangles.len(), isotropic))
+        {
+            kept.reset(refresh_every, options.warm);
+            global = Some(kept);
+        }
         if global.is_none() {
             let system = System::new(work.len(), tr, isotropic);
             // The fill-reducing ordering: AMD, or from 50k columns the better of AMD and a
@@ -843,7 +922,9 @@ pub fn minimize_with_targets(
         {
             // The step would make the boundary cross itself: from here on, with the scaffold.
             scaffolded = true;
-            global = None;
+            if let (Some(c), Some(g)) = (cache, global.take()) {
+                c.put(g);
+            }
             continue;
         }
         std::mem::swap(&mut work, &mut trial);
@@ -865,6 +946,9 @@ pub fn minimize_with_targets(
             }
             g.expire();
         }
+    }
+    if let (Some(c), Some(g), None) = (cache, global, &combined) {
+        c.put(g);
     }
     uv.copy_from_slice(&work[..n]);
     Ok(SlimOutcome {
