@@ -407,11 +407,11 @@ fn pin_drag_and_screenshot_in_headless_chromium() {
         .map(|x| x.as_f64().unwrap_or(f64::NAN))
         .collect();
     assert_eq!(page.len(), 2 * uv.len());
-    let extent = lib
+    let extent = uv
         .iter()
         .flat_map(|p| p.iter())
         .fold(0.0f64, |m, x| m.max(x.abs()));
-    for (i, q) in lib.iter().enumerate() {
+    for (i, q) in uv.iter().enumerate() {
         for k in 0..2 {
             assert!((page[2 * i + k] - q[k]).abs() < 1e-5 * extent, "vertex {i}");
         }
