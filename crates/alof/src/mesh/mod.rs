@@ -56,9 +56,13 @@ pub(crate) struct VertexTriangles {
 impl VertexTriangles {
     /// The triangles around each vertex of `mesh` (counting sort over the corners).
     pub fn build(mesh: &TriMesh) -> VertexTriangles {
-        let n = mesh.n_vertices();
+        VertexTriangles::of_triangles(mesh.n_vertices(), &mesh.triangles)
+    }
+
+    /// The triangles around each of `n` vertices in `triangles` (indices below `n`).
+    pub fn of_triangles(n: usize, triangles: &[[u32; 3]]) -> VertexTriangles {
         let mut offsets = vec![0usize; n + 1];
-        for tri in &mesh.triangles {
+        for tri in triangles {
             for &v in tri {
                 offsets[v as usize + 1] += 1;
             }
@@ -67,14 +71,17 @@ impl VertexTriangles {
             offsets[v + 1] += offsets[v];
         }
         let mut fill = offsets.clone();
-        let mut triangles = vec![0u32; offsets[n]];
-        for (t, tri) in mesh.triangles.iter().enumerate() {
+        let mut of = vec![0u32; offsets[n]];
+        for (t, tri) in triangles.iter().enumerate() {
             for &v in tri {
-                triangles[fill[v as usize]] = t as u32;
+                of[fill[v as usize]] = t as u32;
                 fill[v as usize] += 1;
             }
         }
-        VertexTriangles { offsets, triangles }
+        VertexTriangles {
+            offsets,
+            triangles: of,
+        }
     }
 
     /// The triangles of vertex `v`, increasing.

@@ -218,25 +218,23 @@ fn dofs(t: [u32; 3], n: usize) -> [u32; 6] {
 
 impl System {
     fn new(n: usize, triangles: &[[u32; 3]], isotropic: bool) -> System {
-        // Vertex adjacency (with self), sorted.
-        let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(triangles.len() * 6 + n);
-        for t in triangles {
-            for a in 0..3 {
-                for b in 0..3 {
-                    pairs.push((t[a], t[b]));
-                }
-            }
-        }
-        pairs.sort_unstable();
-        pairs.dedup();
-        let mut adj_ptr = vec![0usize; n + 1];
-        for &(a, _) in &pairs {
-            adj_ptr[a as usize + 1] += 1;
-        }
-        for i in 0..n {
-            adj_ptr[i + 1] += adj_ptr[i];
-        }
-        let adj = |i: usize| pairs[adj_ptr[i]..adj_ptr[i + 1]].iter().map(|p| p.1);
+        // Vertex adjacency (with self), sorted: per vertex, the corners of its triangles.
+        let around = crate::mesh::VertexTriangles::of_triangles(n, triangles);
+        let neighbours: Vec<Vec<u32>> = (0..n)
+            .into_par_iter()
+            .map(|v| {
+                let mut near: Vec<u32> = around
+                    .of(v)
+                    .iter()
+                    .flat_map(|&t| triangles[t as usize])
+                    .collect();
+                near.push(v as u32);
+                near.sort_unstable();
+                near.dedup();
+                near
+            })
+            .collect();
+        let adj = |i: usize| neighbours[i].iter().copied();
         // Lower-triangle CSC over [u; v] (or over the vertices alone).
         let mut col_ptr = vec![0u32];
         let mut rows = Vec::new();
@@ -260,7 +258,7 @@ impl System {
         let cp = matrix.symbolic().col_ptr();
         let ri = matrix.symbolic().row_idx();
         let slots = triangles
-            .iter()
+            .par_iter()
             .map(|&t| {
                 let d = dofs(t, n);
                 let mut s = [u32::MAX; 36];
