@@ -5,9 +5,10 @@
 //!
 //! 1. The mesh is read and cleaned with alof's default cleaning (STL vertices welded,
 //!    degenerate and duplicate faces dropped, polygons triangulated, pinched vertices split).
-//!    A mesh that cleaning rejects (non-manifold edges) is skipped with a note. Closed
-//!    components (no boundary, as alof's pipeline decides) are dropped with a note, and a mesh
-//!    with nothing else is skipped. The open rest, translated to centre its bounding box at
+//!    A mesh that cleaning rejects (non-manifold edges) is skipped with a note. Components that
+//!    alof's pipeline (default options: closed ones and handles are cut open) still finds
+//!    closed are dropped with a note, and a mesh with nothing else is skipped. The rest,
+//!    translated to centre its bounding box at
 //!    the origin (no figure changes; peers working in f32 keep their precision), is written
 //!    as a plain OBJ, `input.obj`: every method gets exactly these triangles, and V and F in
 //!    the table are its counts.
@@ -456,7 +457,7 @@ pub fn run(args: &BenchPeersArgs) -> Result<()> {
         let input = dir.join("input.obj");
         write_mesh(
             &input,
-            &format!("{name}: cleaned, open components only (alof-bench bench-peers input)"),
+            &format!("{name}: cleaned, the components alof charts (alof-bench bench-peers input)"),
             &raw.positions,
             &triangles_of(raw),
             &[],
@@ -566,7 +567,8 @@ fn markdown(rows: &[Row], mesh_notes: &[(String, Vec<String>)], args: &BenchPeer
     );
     let _ = writeln!(
         s,
-        "Every method gets the same cleaned mesh (open components only; V, F are its counts) and \
+        "Every method gets the same cleaned mesh (the components alof charts with its default \
+         options, which cut closed components open; V, F are its counts) and \
          every output OBJ is scored by the same code as `alof metrics`. Each mesh is translated to \
          centre its bounding box at the origin (no figure changes). time: in-process seconds \
          of the method alone (no file I/O, no interpreter start-up), one run (alof: after one \

@@ -121,6 +121,9 @@ impl From<&RefineReport> for RefineJson {
                 RefinePath::RefinedFromFreeMap => {
                     "constrained map folded or overlapped: refined from the free map moved onto the pins"
                 }
+                RefinePath::RefinedFromLast => {
+                    "refined from the last refined map, moved with the constrained map"
+                }
                 RefinePath::PaperKept => "paper map kept (refinement was not better)",
                 RefinePath::Failed => "refinement failed: paper map kept",
                 RefinePath::NearIsometric => "paper map kept: already near-isometric (L² ≤ 1.001)",

@@ -1317,13 +1317,34 @@ fn a_following_solve_reaches_the_minimum_of_a_solve_from_scratch() {
         [0.3, 0.5],
         [0.7, 0.6],
     ];
-    for count in [3, 5] {
+    // A line (the coupled 2N step, Newton's factor not reused) across the chart's middle.
+    let origin = &p.clean_mesh().vertex_origin;
+    let mut chain: Vec<usize> = (0..20)
+        .map(|k| nearest(&free, 0.2 + 0.03 * k as f64, 0.5))
+        .collect();
+    chain.dedup();
+    let height = chain.iter().map(|&l| free[l][1]).sum::<f64>() / chain.len() as f64;
+    let line = LineConstraint {
+        vertices: chain.iter().map(|&l| u64::from(origin[l])).collect(),
+        normal: [0.0, 1.0],
+        offset: height + 0.01 * e,
+        weight: 1.0,
+        name: None,
+    };
+    for (count, with_line) in [(3, false), (5, false), (3, true)] {
         let locals: Vec<usize> = spots[..count]
             .iter()
             .map(|q| nearest(&free, q[0], q[1]))
             .collect();
         let mut targets: Vec<[f64; 2]> = locals.iter().map(|&l| free[l]).collect();
-        let start = pins_at(&p, &locals, &targets);
+        let with = |c: Constraints| {
+            let mut c = c;
+            if with_line {
+                c.lines.push(line.clone());
+            }
+            c
+        };
+        let start = with(pins_at(&p, &locals, &targets));
         let following = p.prepare(&start, &ConstraintOptions::default()).unwrap();
         let cold = p.prepare(&start, &ConstraintOptions::default()).unwrap();
         following.solve(&start).unwrap();
@@ -1333,7 +1354,7 @@ fn a_following_solve_reaches_the_minimum_of_a_solve_from_scratch() {
                 targets[0][0] + 0.02 * e * a.cos(),
                 targets[0][1] + 0.02 * e * a.sin(),
             ];
-            let c = pins_at(&p, &locals, &targets);
+            let c = with(pins_at(&p, &locals, &targets));
             let warm = following.solve_following(&c).unwrap();
             let fresh = cold.solve(&c).unwrap();
             let (w, f) = (&warm.charts[0], &fresh.charts[0]);
@@ -1357,8 +1378,8 @@ fn a_following_solve_reaches_the_minimum_of_a_solve_from_scratch() {
             };
             let moved = relative_difference(&warm.uv, &fresh.uv);
             eprintln!(
-                "{count} pins, drag {k}: L2 {:.6} (from scratch {:.6}), residual {:.1e} ({:.1e}) \
-                 of the extent, maps {moved:.1e} apart",
+                "{count} pins (line {with_line}), drag {k}: L2 {:.6} (from scratch {:.6}), \
+                 residual {:.1e} ({:.1e}) of the extent, maps {moved:.1e} apart",
                 w.distortion.l2,
                 f.distortion.l2,
                 worst(&warm) / e,

@@ -285,9 +285,11 @@ impl<'p> Session<'p> {
         })
     }
 
-    /// Writes the OBJ with the current UVs and the constraints file, each atomically, to the
-    /// paths of the command line. `alof flatten MESH --constraints FILE.json` with the same
-    /// options reads the file back to the same map.
+    /// Writes the OBJ and the constraints file, each atomically, to the paths of the command
+    /// line. The OBJ's map is refined from scratch ([`alof::constraints::Prepared::solve`]), so
+    /// that `alof flatten MESH --constraints FILE.json` with the same options reads the file
+    /// back to the same map; it agrees with the refined map on screen (refined from the last
+    /// one) up to the refinement's tolerance.
     pub fn save(&self) -> Result<(), StateError> {
         let map = self
             .prepared

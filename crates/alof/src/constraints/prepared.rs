@@ -394,9 +394,8 @@ impl Parameterizer {
                         match r {
                             Ok(p) => {
                                 rr.path = match p.start {
-                                    PinnedStart::Constrained | PinnedStart::Previous => {
-                                        RefinePath::RefinedFromPaper
-                                    }
+                                    PinnedStart::Constrained => RefinePath::RefinedFromPaper,
+                                    PinnedStart::Previous => RefinePath::RefinedFromLast,
                                     PinnedStart::FreeMoved => RefinePath::RefinedFromFreeMap,
                                 };
                                 rr.iterations = p.iterations;
@@ -1136,7 +1135,7 @@ impl Prepared<'_> {
                     &mut local,
                     refine,
                     Reuse {
-                        cache: Some(&plan.refine_cache),
+                        cache: following.then_some(&plan.refine_cache),
                         previous: previous.as_deref(),
                     },
                 );

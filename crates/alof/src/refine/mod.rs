@@ -111,6 +111,9 @@ pub enum RefinePath {
     /// A pinned chart whose paper constrained map folded or overlapped: refined from the free
     /// map moved onto the pins (`constraints`).
     RefinedFromFreeMap,
+    /// A pinned chart refined from its last refined map, moved by the change of the paper's
+    /// constrained map since then (`Prepared::solve_following`, the editor after a drag).
+    RefinedFromLast,
     /// Refined, but the result was worse than the paper's fold-free map, which was kept.
     PaperKept,
     /// The refinement failed (see [`RefineReport::failure`]); the paper's map was kept.

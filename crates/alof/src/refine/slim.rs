@@ -99,9 +99,10 @@ pub struct SlimOptions {
     pub prevent_overlaps: bool,
     /// The start is close to the minimum of the last call with the same cache
     /// ([`minimize_with_targets_cached`]: the same chart, other soft targets). Where the cache
-    /// holds that call's isotropic SLIM factor, the first steps reuse it (lagged, as
-    /// `refresh_every` does, refreshed every [`WARM_REFRESH`] steps): its weights are those
-    /// of a nearby minimum. Otherwise an ordinary start.
+    /// holds that call's SLIM factor (not a Newton one), the steps start from it, lagged as
+    /// `refresh_every` makes them, refreshed every [`WARM_REFRESH`] steps (at least) for the
+    /// whole minimisation: its weights are those of a nearby minimum. Otherwise an ordinary
+    /// start.
     pub warm: bool,
 }
 
@@ -113,7 +114,7 @@ pub const WARM_REFRESH: usize = 4;
 /// built once; the next call refreshes the values. For refining one chart again and again with
 /// other soft targets (the editor's refined map after each drag).
 #[derive(Default)]
-pub struct StepCache(std::sync::Mutex<Option<Global>>);
+pub(crate) struct StepCache(std::sync::Mutex<Option<Global>>);
 
 impl std::fmt::Debug for StepCache {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -470,7 +471,8 @@ impl System {
 
     /// Adds the soft rows to the global step at `uv`: to the matrix (`matrix`: where it was
     /// rebuilt) s w a aᵀ, and to the right-hand side w d a (SLIM, s = 1: the step solves for
-    /// the new map) or −2 w (a·x − d) a (`newton`, s = 2: for the step itself).
+    /// the new map) or −2 w (a·x − d) a (`newton`, s = 2: for the step itself). In the
+    /// isotropic step, their isotropic proxy instead ([`System::add_soft_isotropic`]).
     fn add_soft(
         &mut self,
         soft: &[SoftRow],
@@ -701,8 +703,8 @@ impl Global {
     }
 
     /// A kept system made ready for a new minimisation: SLIM steps; with `warm`, where the kept
-    /// factor is a current SLIM factor, the first steps reuse it (lagged, refreshed every
-    /// [`WARM_REFRESH`]), otherwise the first step refreshes.
+    /// factor is a current SLIM factor, the steps start from it (lagged, refreshed every
+    /// [`WARM_REFRESH`] steps at least), otherwise the first step refreshes.
     fn reset(&mut self, refresh_every: usize, warm: bool) {
         self.age = 0;
         let lagged = warm && !self.newton && !self.stale && self.factor.is_some();
@@ -776,7 +778,7 @@ pub fn minimize_with_targets(
 /// system is the chart's alone, the same from one call to the next). Without
 /// [`SlimOptions::warm`], the steps are those of an uncached call up to the fill-reducing
 /// ordering, which is the one chosen at the first call.
-pub fn minimize_with_targets_cached(
+pub(crate) fn minimize_with_targets_cached(
     positions: &[[f64; 3]],
     triangles: &[[u32; 3]],
     uv: &mut [[f64; 2]],
@@ -969,6 +971,67 @@ mod tests {
         assert_eq!(smallest_positive_root(1.0, 0.0, 1.0), None);
         let r = smallest_positive_root(-1.0, 0.0, 4.0).unwrap(); // ±2
         assert!((r - 2.0).abs() < 1e-15);
+    }
+
+    /// The isotropic proxy of the soft rows has the penalty's gradient at the current map
+    /// (M x − b = ½ ∇P, the system's convention), its curvature c_v bounds the penalty's from
+    /// above, and a pin's proxy is the penalty itself (c = w).
+    #[test]
+    fn isotropic_soft_rows_carry_the_penalty_gradient() {
+        let triangles = [[0, 1, 2], [0, 2, 3]];
+        let uv = [[0.1, -0.2], [1.3, 0.05], [0.9, 1.1], [-0.2, 0.8]];
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        let rows = [
+            // A pin on vertex 1 (two rows of one weight).
+            SoftRow {
+                vertex: 1,
+                a: [1.0, 0.0],
+                d: 1.0,
+                w: 3.0,
+            },
+            SoftRow {
+                vertex: 1,
+                a: [0.0, 1.0],
+                d: 0.4,
+                w: 3.0,
+            },
+            // A point of a line on vertex 3.
+            SoftRow {
+                vertex: 3,
+                a: [h, h],
+                d: 0.1,
+                w: 2.0,
+            },
+        ];
+        assert!(!soft_rows_isotropic(&rows));
+        assert!(soft_rows_isotropic(&rows[..2]));
+        let mut system = System::new(4, &triangles, true);
+        let mut rhs = vec![0.0; 8];
+        system.add_soft_isotropic(&rows, &uv, &mut rhs, true);
+        let vals = system.matrix.val();
+        for v in 0..4 {
+            let c = vals[system.slot(v, v)];
+            for k in 0..2 {
+                // ½ ∂P/∂x_{v,k} by central differences.
+                let step = 1e-6;
+                let mut plus = uv;
+                let mut minus = uv;
+                plus[v][k] += step;
+                minus[v][k] -= step;
+                let half_grad = 0.25 * (penalty(&rows, &plus) - penalty(&rows, &minus)) / step;
+                let residual = c * uv[v][k] - rhs[k * 4 + v];
+                assert!(
+                    (residual - half_grad).abs() < 1e-8,
+                    "vertex {v}, coordinate {k}: {residual} against {half_grad}"
+                );
+            }
+            let want = match v {
+                1 => 3.0, // the pin: exact
+                3 => 2.0, // the line's one row: w |a|², its largest curvature
+                _ => 0.0,
+            };
+            assert!((c - want).abs() < 1e-12, "vertex {v}: c = {c}");
+        }
     }
 
     #[test]
