@@ -202,7 +202,8 @@ fn refine_into(
     if paper_start {
         let mut candidate = uv.clone();
         let after =
-            minimize_and_score(positions, triangles, &mut candidate, options, true, report)?;
+            // The start's injectivity was checked just above (where overlaps are prevented).
+            minimize_and_score(positions, triangles, &mut candidate, options, true, Some(true), report)?;
         if !valid(&after) {
             // The line search never inverts a triangle; only rounding can get here.
             return Err(Error::Numerical(format!(
@@ -245,7 +246,15 @@ fn refine_into(
                     start.zero_area
                 )));
             }
-            match minimize_and_score(positions, triangles, &mut candidate, options, false, report) {
+            match minimize_and_score(
+                positions,
+                triangles,
+                &mut candidate,
+                options,
+                false,
+                None,
+                report,
+            ) {
                 Ok(after) if valid(&after) => {
                     report.path = RefinePath::RefinedFromTutte;
                     *uv = candidate;
@@ -285,7 +294,15 @@ fn refine_into(
         )));
     }
     normalize(positions, triangles, &mut candidate, false);
-    let after = minimize_and_score(positions, triangles, &mut candidate, options, false, report)?;
+    let after = minimize_and_score(
+        positions,
+        triangles,
+        &mut candidate,
+        options,
+        false,
+        None,
+        report,
+    )?;
     if !valid(&after) {
         return Err(Error::Numerical(format!(
             "{tutte_failure}; the untangled map ({} ε steps, {} L-BFGS iterations) refined to \
@@ -312,13 +329,16 @@ fn valid(d: &Distortion) -> bool {
 /// Runs the refinement on `candidate` (in place, then normalised), records iterations and
 /// energies in `report`, and returns the distortion of the result. `from_paper`: the start is
 /// the fold-free paper map (the chosen energy, lagged refresh); otherwise a fold-free start of
-/// ours (symmetric Dirichlet, refreshed every iteration).
+/// ours (symmetric Dirichlet, refreshed every iteration). `known_injective`: whether the start
+/// is globally injective where the caller checked it already (else it is checked here, where
+/// overlaps are prevented).
 fn minimize_and_score(
     positions: &[[f64; 3]],
     triangles: &[[u32; 3]],
     candidate: &mut [[f64; 2]],
     options: &RefineOptions,
     from_paper: bool,
+    known_injective: Option<bool>,
     report: &mut RefineReport,
 ) -> Result<Distortion, Error> {
     let slim_options = slim::SlimOptions {
@@ -352,7 +372,8 @@ fn minimize_and_score(
         // takes as many iterations to the same L² at 8× fewer factorization flops. From our far
         // starts it needed more iterations and stalled on a tube (see `slim`).
         isotropic: from_paper,
-        prevent_overlaps: options.prevent_overlaps && injective(candidate, triangles),
+        prevent_overlaps: options.prevent_overlaps
+            && known_injective.unwrap_or_else(|| injective(candidate, triangles)),
         warm: false,
     };
     let outcome = slim::minimize(positions, triangles, candidate, &slim_options)?;

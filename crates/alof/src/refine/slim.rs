@@ -56,6 +56,13 @@ use crate::align::sparse::diagonal_positions;
 use crate::geom::quadratic_roots;
 use crate::metrics::boundary_crossings;
 
+/// Vertex count from which the isotropic global step's ordering is the nested dissection of
+/// the UV layout alone, without AMD beside it: on the subdivided `face_holes.off` it needed
+/// fewer flops and half the analysis time (Loop ×3, 266k vertices: 4.1e9 flops in 185–270 ms
+/// against AMD's 4.3e9 in 290–440 ms; Loop ×4, 1.06M: 3.3e10 in 1.1 s against 4.3e10 in
+/// 2.3 s).
+const ND_ONLY_FROM: usize = 250_000;
+
 /// Iterations a scaffold is kept at most while it does not hold a step back (its rest shapes
 /// and weights then date from that many iterations ago).
 const SCAFFOLD_MAX_AGE: usize = 8;
@@ -863,14 +870,20 @@ pub(crate) fn minimize_with_targets_cached(
             let system = System::new(work.len(), tr, isotropic);
             // The fill-reducing ordering: AMD, or from 50k columns the better of AMD and a
             // nested dissection of the current planar layout (the u and v of a vertex at its
-            // UV point).
+            // UV point); the isotropic system of a large chart, a Laplacian of that planar
+            // layout, by nested dissection alone (`ND_ONLY_FROM`).
             let points: Vec<[f64; 3]> = (0..system.matrix.ncols())
                 .map(|i| {
                     let x = work[i % work.len()];
                     [x[0], x[1], 0.0]
                 })
                 .collect();
-            let symbolic = Symbolic::analyze_with(&system.matrix, FillOrdering::Best(&points))?;
+            let ordering = if isotropic && work.len() >= ND_ONLY_FROM {
+                FillOrdering::NestedDissection(&points)
+            } else {
+                FillOrdering::Best(&points)
+            };
+            let symbolic = Symbolic::analyze_with(&system.matrix, ordering)?;
             global = Some(Global {
                 system,
                 symbolic,
