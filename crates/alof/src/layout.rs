@@ -1,5 +1,8 @@
 //! Laying out several charts side by side without overlap, and fitting UVs into [0, 1]².
 
+mod pack;
+pub use pack::pack;
+
 /// Bounding box (min, max) of the points of `chart` whose coordinates are finite (NaN and
 /// infinite points are ignored); `None` if there is no such point.
 fn bbox(chart: &[[f64; 2]]) -> Option<([f64; 2], [f64; 2])> {
@@ -102,10 +105,11 @@ pub fn fit_unit_square(uv: &mut [[f64; 2]]) -> (f64, [f64; 2]) {
 }
 
 /// The charts' layout in one call, as [`crate::parameterize`] and the constrained maps both do
-/// it: [`shelf_pack`] with `gap`, then, with `unit_square`, the similarity of
-/// [`fit_unit_square`] over all the charts' points applied to each, x ↦ s·x + o.
+/// it: [`pack`] with `gap` (charts turned to their minimum-area rectangles, skyline-packed),
+/// then, with `unit_square`, the similarity of [`fit_unit_square`] over all the charts'
+/// points applied to each, x ↦ s·x + o.
 pub fn pack_and_fit(charts: &mut [Vec<[f64; 2]>], gap: f64, unit_square: bool) {
-    shelf_pack(charts, gap);
+    pack(charts, gap);
     if !unit_square {
         return;
     }
