@@ -105,11 +105,17 @@ pub fn fit_unit_square(uv: &mut [[f64; 2]]) -> (f64, [f64; 2]) {
 }
 
 /// The charts' layout in one call, as [`crate::parameterize`] and the constrained maps both do
-/// it: [`pack`] with `gap` (charts turned to their minimum-area rectangles, skyline-packed),
-/// then, with `unit_square`, the similarity of [`fit_unit_square`] over all the charts'
-/// points applied to each, x ↦ s·x + o.
+/// it: with two or more charts [`pack`] with `gap` (charts turned to their minimum-area
+/// rectangles, skyline-packed), a single chart only moved to the origin ([`shelf_pack`]: it
+/// keeps the orientation of the aspect correction, its principal axis along u); then, with
+/// `unit_square`, the similarity of [`fit_unit_square`] over all the charts' points applied to
+/// each, x ↦ s·x + o.
 pub fn pack_and_fit(charts: &mut [Vec<[f64; 2]>], gap: f64, unit_square: bool) {
-    pack(charts, gap);
+    if charts.iter().filter(|c| bbox(c).is_some()).count() >= 2 {
+        pack(charts, gap);
+    } else {
+        shelf_pack(charts, gap);
+    }
     if !unit_square {
         return;
     }
