@@ -3,7 +3,8 @@
 //! clean ([`crate::mesh::clean`]) → split into components → per component: topology, local
 //! flattening and patch data (§3.2, [`crate::align::patch`]), assembly of B (Eq. 8), spectral
 //! solve (Eqs. 5–7), aspect correction and orientation ([`crate::align::aspect`]) → layout
-//! of the charts (turned to their minimum-area rectangles, skyline-packed: [`crate::layout::pack`]) → fit into [0, 1]² (or keep surface units) → distortion metrics.
+//! of the charts (turned to their minimum-area rectangles, skyline-packed:
+//! [`crate::layout::pack`]) → fit into [0, 1]² (or keep surface units) → distortion metrics.
 
 mod chart;
 mod charts;
