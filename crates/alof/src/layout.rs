@@ -151,7 +151,11 @@ mod tests {
 
     /// Asserts that all boxes are pairwise separated by at least `gap` (minus `eps`) along x or
     /// y, and returns the overall box.
-    fn check_separated(charts: &[Vec<[f64; 2]>], gap: f64, eps: f64) -> ([f64; 2], [f64; 2]) {
+    pub(super) fn check_separated(
+        charts: &[Vec<[f64; 2]>],
+        gap: f64,
+        eps: f64,
+    ) -> ([f64; 2], [f64; 2]) {
         let boxes: Vec<_> = charts.iter().filter_map(|c| bbox(c)).collect();
         for (a, (alo, ahi)) in boxes.iter().enumerate() {
             for (blo, bhi) in &boxes[a + 1..] {

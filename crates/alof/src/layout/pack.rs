@@ -318,6 +318,7 @@ pub fn pack(charts: &mut [Vec<[f64; 2]>], gap: f64) {
 #[cfg(test)]
 mod tests {
     use super::super::shelf_pack;
+    use super::super::tests::check_separated;
     use super::*;
     use crate::shapes::SplitMix64;
     use std::f64::consts::PI;
@@ -325,6 +326,17 @@ mod tests {
     fn rotate(p: [f64; 2], a: f64) -> [f64; 2] {
         let (s, c) = a.sin_cos();
         [c * p[0] - s * p[1], s * p[0] + c * p[1]]
+    }
+
+    /// `local` turned by `a` about the origin, then moved by `o`.
+    fn placed(local: impl IntoIterator<Item = [f64; 2]>, a: f64, o: [f64; 2]) -> Vec<[f64; 2]> {
+        local
+            .into_iter()
+            .map(|p| {
+                let q = rotate(p, a);
+                [q[0] + o[0], q[1] + o[1]]
+            })
+            .collect()
     }
 
     /// `n` rectangles w × h (sides in [0.05, 5]) turned by a random angle and moved anywhere
@@ -339,13 +351,7 @@ mod tests {
                 let k = (rng.next_u64() % 21) as usize;
                 let mut local = vec![[0.0, 0.0], [w, 0.0], [w, h], [0.0, h]];
                 local.extend((0..k).map(|_| [w * rng.next_f64(), h * rng.next_f64()]));
-                local
-                    .into_iter()
-                    .map(|p| {
-                        let q = rotate(p, a);
-                        [q[0] + o[0], q[1] + o[1]]
-                    })
-                    .collect()
+                placed(local, a, o)
             })
             .collect()
     }
@@ -359,12 +365,10 @@ mod tests {
                 let a = rng.range(0.0, 2.0 * PI);
                 let o = [rng.range(-100.0, 100.0), rng.range(-100.0, 100.0)];
                 let k = 3 + (rng.next_u64() % 38) as usize;
-                (0..k)
-                    .map(|_| {
-                        let q = rotate([w * rng.next_f64(), h * rng.next_f64()], a);
-                        [q[0] + o[0], q[1] + o[1]]
-                    })
-                    .collect()
+                let local: Vec<[f64; 2]> = (0..k)
+                    .map(|_| [w * rng.next_f64(), h * rng.next_f64()])
+                    .collect();
+                placed(local, a, o)
             })
             .collect()
     }
@@ -379,13 +383,7 @@ mod tests {
                 let o = [i as f64 * 3.0, 0.0];
                 let mut local = vec![[0.0, 0.0], [l, 0.0], [l, t], [0.0, t]];
                 local.extend((0..10).map(|_| [l * rng.next_f64(), t * rng.next_f64()]));
-                local
-                    .into_iter()
-                    .map(|p| {
-                        let q = rotate(p, a);
-                        [q[0] + o[0], q[1] + o[1]]
-                    })
-                    .collect()
+                placed(local, a, o)
             })
             .collect()
     }
@@ -420,17 +418,7 @@ mod tests {
     /// chart's size, signed hull area kept), the layout's lower-left corner at the origin.
     /// Returns the layout's square side max(width, height).
     fn check(before: &[Vec<[f64; 2]>], after: &[Vec<[f64; 2]>], gap: f64) -> f64 {
-        let boxes: Vec<_> = after.iter().filter_map(|c| bbox(c)).collect();
-        for (a, (alo, ahi)) in boxes.iter().enumerate() {
-            for (blo, bhi) in &boxes[a + 1..] {
-                let sep_x = (blo[0] - ahi[0]).max(alo[0] - bhi[0]);
-                let sep_y = (blo[1] - ahi[1]).max(alo[1] - bhi[1]);
-                assert!(
-                    sep_x >= gap - 1e-9 || sep_y >= gap - 1e-9,
-                    "boxes {alo:?}..{ahi:?} and {blo:?}..{bhi:?} closer than {gap}"
-                );
-            }
-        }
+        check_separated(after, gap, 1e-9);
         for (c, b) in after.iter().zip(before) {
             assert_eq!(c.len(), b.len());
             let Some((lo, hi)) = bbox(b) else {

@@ -18,9 +18,8 @@
 //!    the energy minimised) is not higher than the paper map's; L∞ is no veto. `Always` takes
 //!    the refined map whatever the figures say.
 //!
-//! The Tutte start comes first because it is cheap and, where it works, gave the lower L²
-//! (camelhead.off: 1.3951 from Tutte in 3.2 s against 1.6007 untangled in 37 s; face.obj:
-//! 1.0868 against 1.0864, a tie).
+//! The Tutte start comes first because it is cheap and, where it works, gave a lower L² than
+//! the untangled paper map (docs/method.md, "The fold-free refinement").
 //!
 //! Overlaps: with [`RefineOptions::prevent_overlaps`] (default) a fold-free paper map that
 //! overlaps itself is no start (the Tutte path is taken, as for a folded one), and a start
@@ -64,16 +63,15 @@ pub struct RefineOptions {
     /// Maximum local/global iterations (default 100).
     pub max_iterations: usize,
     /// `Auto` leaves a fold-free paper map alone when its L² is at most this (default 1.001):
-    /// there is less than 0.1% of stretch to gain, and at 1M vertices the refinement costs
-    /// about as much as the paper's method itself (18 s of a 51 s run, measured).
+    /// there is less than 0.1% of stretch to gain, and on a large chart the refinement costs
+    /// about as much as the paper's method itself.
     pub skip_below_l2: f64,
-    /// Relative energy decrease below which the iteration stops (default 1e-5: on face.obj
-    /// 1e-4 stopped at L² 1.0879 after 18 iterations, 1e-5 reached 1.0868 after 52).
+    /// Relative energy decrease below which the iteration stops (default 1e-5; measurements
+    /// in docs/method.md, "The fold-free refinement").
     pub tolerance: f64,
-    /// Untangle the paper's map where the Tutte path fails (default true). The seam search of
-    /// `crate::cut::plan` turns it off between seams: there a failing Tutte start asks for
-    /// one more seam, which costs less than an untangling that fails (2 s on
-    /// human_neutral.obj).
+    /// Untangle the paper's map where the Tutte path fails (default true). The seam policy
+    /// (`pipeline`, its `seams` module) turns it off between seams: there a failing Tutte start
+    /// asks for one more seam, which costs less than an untangling that fails.
     pub untangle: bool,
     /// Globally injective refinement (default true): a paper map that overlaps itself is not
     /// used as the start, and a start without overlap and boundary intersection
@@ -237,9 +235,8 @@ fn refine_into(
             normalize(positions, triangles, &mut candidate, false);
             let start = distortion(positions, triangles, &candidate, triangles);
             if !options.untangle && start.zero_area > 0 {
-                // Collapsed below double precision: the refinement would not recover it (on
-                // motorBike's largest chart it ran 5 s to 932 zero-area triangles), and the
-                // caller has a better cure (a seam).
+                // Collapsed below double precision: the refinement would not recover it, and
+                // the caller has a better cure (a seam).
                 return Err(Error::Numerical(format!(
                     "the Tutte start has {} zero-area triangles (it is numerically degenerate \
                      on this mesh)",
@@ -343,17 +340,16 @@ fn minimize_and_score(
 ) -> Result<Distortion, Error> {
     let slim_options = slim::SlimOptions {
         // ARAP is no barrier: from a Tutte start only the line search holds it off inversion,
-        // and it stalls near-collapsed (face.obj: L² 18,620 after 8 iterations). The folded case
-        // therefore always uses the symmetric Dirichlet energy.
+        // and it stalls near-collapsed. The folded case therefore always uses the symmetric
+        // Dirichlet energy.
         energy: if from_paper {
             options.energy
         } else {
             Energy::SymmetricDirichlet
         },
         max_iterations: options.max_iterations,
-        // From the paper's fold-free map every step gains little from the start, so the stop
-        // is 10× stricter there: AcrossRiver.stl.gz then reached L² 1.000145 (libigl SLIM
-        // 1.0001) in 16 iterations instead of 1.000154 in 9 (without the excess stop below).
+        // From the paper's fold-free map every step gains little from the start, so the
+        // relative stop is 10× stricter there (the excess stop below ends it sooner).
         tolerance: if from_paper {
             0.1 * options.tolerance
         } else {
@@ -362,15 +358,15 @@ fn minimize_and_score(
         refresh_every: if from_paper { 3 } else { 1 },
         // SLIM then projected Newton from our own far starts; see `SlimOptions::newton_below`.
         newton_below: if from_paper { 0.0 } else { 1e-2 },
-        // From the paper's near-isometric map the relative test above asks for steps that gain
-        // ~2e-4 of what is left to gain; stop once a step gains less than 1% of it, which kept
-        // L² within 0.07% of the full refinement's on the shared meshes (and within 0.007% of
-        // the 0.3% stop's on a 266k-vertex scan). From our own far starts this stop came too early (L² up to 0.25%, L∞ up to
-        // 46%), so it is not used there. Measurements in docs/method.md.
+        // Near an isometry the relative test above asks for steps that gain a tiny part of
+        // what is left to gain; stop once a step gains less than 1% of it. From our own far
+        // starts this stop comes too early, so it is not used there. Measurements in
+        // docs/method.md, "The fold-free refinement".
         excess_tolerance: if from_paper { 1e-2 } else { 0.0 },
         // From the paper's map the weights are nearly isotropic (σ ≈ 1): the isotropic step
-        // takes as many iterations to the same L² at 8× fewer factorization flops. From our far
-        // starts it needed more iterations and stalled on a tube (see `slim`).
+        // (one N×N system for both coordinates instead of a coupled 2N×2N one) takes as many
+        // iterations to the same L². From our far starts it needs more and can stall (see
+        // `slim`).
         isotropic: from_paper,
         prevent_overlaps: options.prevent_overlaps
             && known_injective.unwrap_or_else(|| injective(candidate, triangles)),

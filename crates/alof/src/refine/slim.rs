@@ -57,10 +57,8 @@ use crate::geom::quadratic_roots;
 use crate::metrics::boundary_crossings;
 
 /// Vertex count from which the isotropic global step's ordering is the nested dissection of
-/// the UV layout alone, without AMD beside it: on the subdivided `face_holes.off` it needed
-/// fewer flops and half the analysis time (Loop ×3, 266k vertices: 4.1e9 flops in 185–270 ms
-/// against AMD's 4.3e9 in 290–440 ms; Loop ×4, 1.06M: 3.3e10 in 1.1 s against 4.3e10 in
-/// 2.3 s).
+/// the UV layout alone, without AMD beside it: on large planar layouts it needed fewer flops
+/// in half the analysis time (measurements: docs/method.md, "The factor's ordering").
 const ND_ONLY_FROM: usize = 250_000;
 
 /// Iterations a scaffold is kept at most while it does not hold a step back (its rest shapes
@@ -168,17 +166,35 @@ pub struct SoftRow {
 /// segment vertices: a row along u and one along v of the same weight), so that the isotropic
 /// step ([`SlimOptions::isotropic`]) carries them exactly. A point on a line (one row) is not.
 pub fn soft_rows_isotropic(rows: &[SoftRow]) -> bool {
-    let mut h: std::collections::HashMap<u32, [f64; 3]> = Default::default();
-    for r in rows {
-        let e = h.entry(r.vertex).or_default();
-        e[0] += r.w * r.a[0] * r.a[0];
-        e[1] += r.w * r.a[0] * r.a[1];
-        e[2] += r.w * r.a[1] * r.a[1];
-    }
-    h.values().all(|e| {
+    by_vertex(rows, None).iter().all(|(_, e, _)| {
         let tol = 1e-12 * (e[0] + e[2]);
         e[1].abs() <= tol && (e[0] - e[2]).abs() <= tol
     })
+}
+
+/// The soft rows summed per vertex, in the order the vertices first appear: (vertex,
+/// Σ w a aᵀ as [h00, h01, h11], and at `uv`, where given, g = Σ w (a·x − d) a, half the
+/// penalty's gradient; else 0).
+fn by_vertex(rows: &[SoftRow], uv: Option<&[[f64; 2]]>) -> Vec<(u32, [f64; 3], [f64; 2])> {
+    let mut per_vertex: Vec<(u32, [f64; 3], [f64; 2])> = Vec::new();
+    let mut at: std::collections::HashMap<u32, usize> = Default::default();
+    for r in rows {
+        let k = *at.entry(r.vertex).or_insert_with(|| {
+            per_vertex.push((r.vertex, [0.0; 3], [0.0; 2]));
+            per_vertex.len() - 1
+        });
+        let (_, h, g) = &mut per_vertex[k];
+        h[0] += r.w * r.a[0] * r.a[0];
+        h[1] += r.w * r.a[0] * r.a[1];
+        h[2] += r.w * r.a[1] * r.a[1];
+        if let Some(uv) = uv {
+            let x = uv[r.vertex as usize];
+            let res = r.w * (r.a[0] * x[0] + r.a[1] * x[1] - r.d);
+            g[0] += res * r.a[0];
+            g[1] += res * r.a[1];
+        }
+    }
+    per_vertex
 }
 
 /// Σ w (a·x_v − d)² over `rows`.
@@ -533,24 +549,7 @@ impl System {
         matrix: bool,
     ) {
         let n = self.n;
-        // Per vertex: Σ w a aᵀ (as [h00, h01, h11]) and g_v, in the rows' order.
-        let mut per_vertex: Vec<(u32, [f64; 3], [f64; 2])> = Vec::new();
-        let mut at: std::collections::HashMap<u32, usize> = Default::default();
-        for r in soft {
-            let v = r.vertex as usize;
-            let k = *at.entry(r.vertex).or_insert_with(|| {
-                per_vertex.push((r.vertex, [0.0; 3], [0.0; 2]));
-                per_vertex.len() - 1
-            });
-            let (_, h, g) = &mut per_vertex[k];
-            h[0] += r.w * r.a[0] * r.a[0];
-            h[1] += r.w * r.a[0] * r.a[1];
-            h[2] += r.w * r.a[1] * r.a[1];
-            let res = r.w * (r.a[0] * uv[v][0] + r.a[1] * uv[v][1] - r.d);
-            g[0] += res * r.a[0];
-            g[1] += res * r.a[1];
-        }
-        for (v, h, g) in per_vertex {
+        for (v, h, g) in by_vertex(soft, Some(uv)) {
             let v = v as usize;
             // λ_max of the symmetric 2×2 [h00 h01; h01 h11].
             let mean = 0.5 * (h[0] + h[2]);
