@@ -1,7 +1,11 @@
 //! Laying out several charts side by side without overlap, and fitting UVs into [0, 1]².
 
 mod pack;
+mod raster;
 pub use pack::pack;
+pub use raster::{
+    PaddingCheck, TexelError, TexelOptions, TexelPacking, check_texel_padding, pack_texels,
+};
 
 /// Bounding box (min, max) of the points of `chart` whose coordinates are finite (NaN and
 /// infinite points are ignored); `None` if there is no such point.

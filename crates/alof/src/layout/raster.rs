@@ -1,0 +1,1236 @@
+//! Texel-grid atlas packing: charts placed rigidly on a `resolution × resolution` grid of
+//! texels with at least `padding` empty texels between any two charts, as a texture atlas
+//! needs (the layout of `alof atlas`, in the manner of xatlas).
+//!
+//! Units: chart points arrive in *surface units* (a chart's UV area ≈ its 3D area); a density
+//! `s` in texels per unit maps them to texel coordinates, texel (i, j) being the square
+//! [i, i + 1] × [j, j + 1]; the output UVs are texel coordinates / resolution, in [0, 1]².
+//!
+//! - [`pack_texels`] rasterizes each chart conservatively (every texel a triangle meets),
+//!   tries it in 4 orientations and drops it into the lowest free place of the grid (holes
+//!   included), its raw footprint kept off the padded footprints of the charts already placed;
+//!   without a fixed density, it searches the largest one at which everything fits.
+//! - [`check_texel_padding`] checks a packed atlas independently of the packer.
+
+use super::pack::{convex_hull, min_area_rotation};
+use rayon::prelude::*;
+use std::f64::consts::FRAC_PI_2;
+
+/// Margin, in texels, by which the packer grows every texel square when it rasterizes: its
+/// footprints contain those of [`check_texel_padding`] (δ = 0) despite the rounding of the
+/// output UVs (≈ 1e-13 texels at resolution 2¹⁶).
+const DELTA: f64 = 1e-7;
+/// Most densities tried by the geometric descent of [`pack_texels`] (factor [`DESCENT`]).
+const MAX_DESCENT: u32 = 40;
+/// Factor between two densities of the descent: 0.9^40 ≈ 1.5 % of the upper bound.
+const DESCENT: f64 = 0.9;
+/// Bisection steps (on log s) after the descent: the density is then within a factor
+/// 0.9^(1/2⁷) ≈ 0.9992 of the largest feasible one the packer finds.
+const BISECTIONS: u32 = 7;
+/// The rows of the taller grid in which a fixed density that does not fit is packed again to
+/// report how many rows it needs, in units of the resolution.
+const OVERFLOW_ROWS: u32 = 16;
+
+/// Options of [`pack_texels`].
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct TexelOptions {
+    /// Side of the atlas in texels. Default 1024.
+    pub resolution: u32,
+    /// Least number of empty texels between two charts (Chebyshev distance between their
+    /// texels > padding). No margin is kept to the atlas border. Default 2.
+    pub padding: u32,
+    /// Fixed density in texels per surface unit; `None` (the default): the largest density at
+    /// which all charts fit.
+    pub texels_per_unit: Option<f64>,
+}
+
+impl TexelOptions {
+    /// 1024 × 1024 texels, padding 2, automatic density.
+    pub const DEFAULT: TexelOptions = TexelOptions {
+        resolution: 1024,
+        padding: 2,
+        texels_per_unit: None,
+    };
+
+    /// With the atlas side `resolution` (texels).
+    pub fn with_resolution(mut self, resolution: u32) -> Self {
+        self.resolution = resolution;
+        self
+    }
+
+    /// With `padding` empty texels between charts.
+    pub fn with_padding(mut self, padding: u32) -> Self {
+        self.padding = padding;
+        self
+    }
+
+    /// With a fixed density (texels per surface unit), or `None` for the largest that fits.
+    pub fn with_texels_per_unit(mut self, texels_per_unit: Option<f64>) -> Self {
+        self.texels_per_unit = texels_per_unit;
+        self
+    }
+}
+
+impl Default for TexelOptions {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// What [`pack_texels`] did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TexelPacking {
+    /// Density used, texels per surface unit (0 when there was no chart to place and none
+    /// was given).
+    pub texels_per_unit: f64,
+    /// Side of the atlas in texels.
+    pub resolution: u32,
+    /// Least number of empty texels between two charts.
+    pub padding: u32,
+    /// Height of the packed area in texels (≤ resolution): the top of the highest chart box.
+    pub rows_used: u32,
+    /// Σ chart areas (exact triangle areas, in texels², i.e. surface area · s²) / resolution².
+    pub utilization: f64,
+    /// Angle each chart was turned by, radians in (−π, π] (0 for charts without points).
+    pub rotations: Vec<f64>,
+    /// Densities tried (each a full packing attempt); at most 1 + [`MAX_DESCENT`] +
+    /// [`BISECTIONS`] = 48 with an automatic density, 1 or 2 with a fixed one.
+    pub tries: u32,
+}
+
+/// Why [`pack_texels`] failed; nothing has moved then.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum TexelError {
+    /// `resolution` is 0.
+    #[error("the atlas resolution is 0: give at least 1 texel (e.g. --resolution 1024)")]
+    ZeroResolution,
+    /// The fixed density is not a positive finite number.
+    #[error("texels per unit {0} is not a positive finite number")]
+    BadDensity(f64),
+    /// `charts` and `triangles` differ in length.
+    #[error("{charts} charts but {triangles} triangle lists: give one list per chart")]
+    LengthMismatch {
+        /// `charts.len()`.
+        charts: usize,
+        /// `triangles.len()`.
+        triangles: usize,
+    },
+    /// A point is NaN or infinite.
+    #[error("point {point} of chart {chart} is not finite ({position:?}): flatten it again")]
+    NonFinite {
+        /// Chart index.
+        chart: usize,
+        /// Point index in the chart.
+        point: usize,
+        /// Its coordinates.
+        position: [f64; 2],
+    },
+    /// A triangle refers to a point the chart does not have.
+    #[error(
+        "triangle {triangle} of chart {chart} refers to point {index}, but the chart has {points} points"
+    )]
+    BadIndex {
+        /// Chart index.
+        chart: usize,
+        /// Triangle index in the chart.
+        triangle: usize,
+        /// The offending point index.
+        index: u32,
+        /// Points of the chart.
+        points: usize,
+    },
+    /// At the fixed density a chart's box is longer than the atlas side.
+    #[error(
+        "chart {chart} is {texels} texels long at {texels_per_unit} texels per unit, more than \
+         --resolution {resolution}: lower the texels per unit or raise the resolution"
+    )]
+    ChartTooLarge {
+        /// Chart index.
+        chart: usize,
+        /// Its longer box side in texels.
+        texels: u32,
+        /// The density asked for.
+        texels_per_unit: f64,
+        /// The atlas side.
+        resolution: u32,
+    },
+    /// At the fixed density the charts do not fit in the atlas.
+    #[error(
+        "the charts need {} rows at {texels_per_unit} texels per unit, more than --resolution \
+         {resolution}: lower the texels per unit or raise the resolution",
+        rows.map_or_else(|| format!("more than {}", OVERFLOW_ROWS as u64 * *resolution as u64), |r| r.to_string())
+    )]
+    DoesNotFit {
+        /// Rows the packer needed in a grid `resolution` wide (`None`: more than
+        /// 16 · resolution).
+        rows: Option<u32>,
+        /// The density asked for.
+        texels_per_unit: f64,
+        /// The atlas side.
+        resolution: u32,
+    },
+    /// No density tried lets all charts fit (too many charts for the resolution and the
+    /// padding: each takes at least (1 + padding)² texels).
+    #[error(
+        "the {charts} charts do not fit in {resolution}×{resolution} texels with padding \
+         {padding}, even at {texels_per_unit:.3e} texels per unit ({tries} densities tried): \
+         raise the resolution or lower the padding"
+    )]
+    NoFit {
+        /// Number of charts with points.
+        charts: usize,
+        /// The atlas side.
+        resolution: u32,
+        /// The padding.
+        padding: u32,
+        /// The smallest density tried.
+        texels_per_unit: f64,
+        /// Densities tried.
+        tries: u32,
+    },
+}
+
+/// What [`check_texel_padding`] found. The atlas is correct when [`PaddingCheck::is_ok`].
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct PaddingCheck {
+    /// Texels covered by some chart that lie within Chebyshev distance `padding` of a texel
+    /// of another chart (a texel covered by two charts counts too).
+    pub conflicting_texels: usize,
+    /// UV points outside [0, 1]² or not finite.
+    pub points_outside: usize,
+    /// Triangles skipped: an index past `uv`, no chart in `chart_of_triangle`, the chart
+    /// number `u32::MAX`, or a non-finite point.
+    pub invalid_triangles: usize,
+    /// Texels covered by at least one chart.
+    pub covered_texels: usize,
+    /// Two charts that come too close (at the first conflicting texel, in row-major order).
+    pub first_conflict: Option<[u32; 2]>,
+}
+
+impl PaddingCheck {
+    /// No conflict, no point outside, no invalid triangle.
+    pub fn is_ok(&self) -> bool {
+        self.conflicting_texels == 0 && self.points_outside == 0 && self.invalid_triangles == 0
+    }
+}
+
+/// Calls `f(i, j)` for every texel (i, j) with i < `width`, j < `height` whose square
+/// [i − δ, i + 1 + δ] × [j − δ, j + 1 + δ] meets the closed triangle `t` (texel coordinates),
+/// by the separating-axis theorem: the two axes (the candidate texels are those of the
+/// triangle's bounding box) and the three edge normals n, on which the triangle projects to
+/// [min, max] of n·vertex and the square to n·centre ± (1/2 + δ)(|nₓ| + |n_y|). Slivers and
+/// degenerate triangles mark every texel they touch (a point marks up to 4 texels when it
+/// lies on texel corners). A box one texel wide or high is marked whole without tests.
+fn for_each_texel(
+    t: [[f64; 2]; 3],
+    delta: f64,
+    width: u32,
+    height: u32,
+    mut f: impl FnMut(u32, u32),
+) {
+    let lo = [0, 1].map(|k| t[0][k].min(t[1][k]).min(t[2][k]));
+    let hi = [0, 1].map(|k| t[0][k].max(t[1][k]).max(t[2][k]));
+    // Texels i with i − δ ≤ max and i + 1 + δ ≥ min.
+    let first = [0, 1].map(|k| (lo[k] - 1.0 - delta).ceil());
+    let last = [0, 1].map(|k| (hi[k] + delta).floor());
+    let thin = first[0] == last[0] || first[1] == last[1];
+    let (i0, i1) = (first[0].max(0.0), last[0].min(width as f64 - 1.0));
+    let (j0, j1) = (first[1].max(0.0), last[1].min(height as f64 - 1.0));
+    if !(i0 <= i1 && j0 <= j1) {
+        return;
+    }
+    let (i0, i1, j0, j1) = (i0 as u32, i1 as u32, j0 as u32, j1 as u32);
+    if thin {
+        // The triangle lies within one column (row) and spans the rows (columns) of its box.
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                f(i, j);
+            }
+        }
+        return;
+    }
+    let axes = [0, 1, 2].map(|e| {
+        let (a, b, c) = (t[e], t[(e + 1) % 3], t[(e + 2) % 3]);
+        let n = [a[1] - b[1], b[0] - a[0]];
+        let (da, dc) = (n[0] * a[0] + n[1] * a[1], n[0] * c[0] + n[1] * c[1]);
+        let r = (0.5 + delta) * (n[0].abs() + n[1].abs());
+        (n, da.min(dc) - r, da.max(dc) + r)
+    });
+    for j in j0..=j1 {
+        let cy = j as f64 + 0.5;
+        for i in i0..=i1 {
+            let cx = i as f64 + 0.5;
+            if axes.iter().all(|&(n, lo, hi)| {
+                let d = n[0] * cx + n[1] * cy;
+                d >= lo && d <= hi
+            }) {
+                f(i, j);
+            }
+        }
+    }
+}
+
+/// A `width × height` bit raster, row-major, `words` u64 per row, bit i of a row in word
+/// i / 64 at bit i % 64.
+struct Bitmap {
+    width: u32,
+    height: u32,
+    words: usize,
+    bits: Vec<u64>,
+}
+
+impl Bitmap {
+    fn new(width: u32, height: u32) -> Self {
+        let words = (width as usize).div_ceil(64);
+        Bitmap {
+            width,
+            height,
+            words,
+            bits: vec![0; words * height as usize],
+        }
+    }
+
+    #[inline]
+    fn set(&mut self, i: u32, j: u32) {
+        self.bits[j as usize * self.words + i as usize / 64] |= 1 << (i % 64);
+    }
+
+    #[inline]
+    fn get(&self, i: u32, j: u32) -> bool {
+        self.bits[j as usize * self.words + i as usize / 64] >> (i % 64) & 1 == 1
+    }
+}
+
+/// A chart's texel footprint in one orientation, in its own `width × height` frame, as the
+/// sorted, disjoint runs `[lo, hi]` (inclusive rows) of each column: column c's runs are
+/// `spans[starts[c]..starts[c + 1]]`.
+struct Footprint {
+    width: u32,
+    height: u32,
+    starts: Vec<u32>,
+    spans: Vec<[u32; 2]>,
+    texels: u64,
+}
+
+impl Footprint {
+    fn column(&self, c: u32) -> &[[u32; 2]] {
+        &self.spans[self.starts[c as usize] as usize..self.starts[c as usize + 1] as usize]
+    }
+}
+
+/// The footprint of `base` turned `k` quarter turns counter-clockwise within its box: texel
+/// (i, j) of the base goes to (h − 1 − j, i) per turn (h the base's height), as the points
+/// go (x, y) ↦ (h − y, x) (see [`turn_point`]).
+fn turned_footprint(base: &Bitmap, k: u8) -> Footprint {
+    let (bw, bh) = (base.width, base.height);
+    let (width, height) = if k % 2 == 0 { (bw, bh) } else { (bh, bw) };
+    // The base texel shown at (i, j) of the turned frame.
+    let source = |i: u32, j: u32| match k {
+        0 => (i, j),
+        1 => (j, bh - 1 - i),
+        2 => (bw - 1 - i, bh - 1 - j),
+        _ => (bw - 1 - j, i),
+    };
+    let mut starts = Vec::with_capacity(width as usize + 1);
+    let mut spans = Vec::new();
+    let mut texels = 0u64;
+    for i in 0..width {
+        starts.push(spans.len() as u32);
+        let mut run: Option<u32> = None;
+        for j in 0..height {
+            let (si, sj) = source(i, j);
+            match (base.get(si, sj), run) {
+                (true, None) => run = Some(j),
+                (false, Some(a)) => {
+                    spans.push([a, j - 1]);
+                    texels += (j - a) as u64;
+                    run = None;
+                }
+                _ => {}
+            }
+        }
+        if let Some(a) = run {
+            spans.push([a, height - 1]);
+            texels += (height - a) as u64;
+        }
+    }
+    starts.push(spans.len() as u32);
+    Footprint {
+        width,
+        height,
+        starts,
+        spans,
+        texels,
+    }
+}
+
+/// Point `p` of a box `size` (texels, integer sides) turned `k` quarter turns
+/// counter-clockwise within the box: (x, y) ↦ (h − y, x) per turn, h the current height.
+#[inline]
+fn turn_point(p: [f64; 2], size: [u32; 2], k: u8) -> [f64; 2] {
+    let (w, h) = (size[0] as f64, size[1] as f64);
+    match k {
+        0 => p,
+        1 => [h - p[1], p[0]],
+        2 => [w - p[0], h - p[1]],
+        _ => [p[1], w - p[0]],
+    }
+}
+
+/// A chart ready to be rasterized at any density: its points turned to the minimum-area
+/// rectangle about their centroid, `r = R(p − g)` (surface units), and their bounding box.
+struct Prepared {
+    turned: Vec<[f64; 2]>,
+    lo: [f64; 2],
+    size: [f64; 2],
+    angle: f64,
+    /// Σ |triangle area|, surface units².
+    area: f64,
+}
+
+impl Prepared {
+    fn new(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> Self {
+        let hull = convex_hull(points);
+        let n = points.len().max(1) as f64;
+        let g = points
+            .iter()
+            .fold([0.0, 0.0], |s, p| [s[0] + p[0] / n, s[1] + p[1] / n]);
+        let (c, s) = if hull.len() >= 3 {
+            let centred: Vec<[f64; 2]> = hull.iter().map(|p| [p[0] - g[0], p[1] - g[1]]).collect();
+            min_area_rotation(&centred)
+        } else {
+            (1.0, 0.0)
+        };
+        let turned: Vec<[f64; 2]> = points
+            .iter()
+            .map(|p| {
+                let (x, y) = (p[0] - g[0], p[1] - g[1]);
+                [c * x - s * y, s * x + c * y]
+            })
+            .collect();
+        let (lo, hi) = super::bbox(&turned).unwrap_or(([0.0; 2], [0.0; 2]));
+        let area = triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| points[v as usize]);
+                ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])).abs() / 2.0
+            })
+            .sum();
+        Prepared {
+            turned,
+            lo,
+            size: [hi[0] - lo[0], hi[1] - lo[1]],
+            angle: s.atan2(c),
+            area,
+        }
+    }
+
+    /// The texel box of the chart at density `s` (base orientation) and the offset that
+    /// centres the chart in it: sides ⌈s·size + 4δ⌉, so that the points keep ≥ 2δ from the
+    /// box's sides.
+    fn frame(&self, s: f64) -> ([u32; 2], [f64; 2]) {
+        let size =
+            [0, 1].map(|k| (s * self.size[k] + 4.0 * DELTA).ceil().min(u32::MAX as f64) as u32);
+        let offset = [0, 1].map(|k| (size[k] as f64 - s * self.size[k]) / 2.0);
+        (size, offset)
+    }
+
+    /// Texel coordinates of the points at density `s` in the base frame.
+    fn texel_points(&self, s: f64, offset: [f64; 2]) -> Vec<[f64; 2]> {
+        self.turned
+            .iter()
+            .map(|p| {
+                [
+                    s * (p[0] - self.lo[0]) + offset[0],
+                    s * (p[1] - self.lo[1]) + offset[1],
+                ]
+            })
+            .collect()
+    }
+}
+
+/// Triangles per task of the parallel rasterization (their bitmaps are OR-ed).
+const RASTER_CHUNK: usize = 1 << 16;
+
+/// The conservative footprint (δ = [`DELTA`]) of `triangles` over `points` in a `size` box.
+fn rasterize(points: &[[f64; 2]], triangles: &[[u32; 3]], size: [u32; 2]) -> Bitmap {
+    let draw = |tris: &[[u32; 3]]| {
+        let mut bm = Bitmap::new(size[0], size[1]);
+        for t in tris {
+            let t = t.map(|v| points[v as usize]);
+            for_each_texel(t, DELTA, size[0], size[1], |i, j| bm.set(i, j));
+        }
+        bm
+    };
+    if triangles.len() <= RASTER_CHUNK {
+        return draw(triangles);
+    }
+    triangles
+        .par_chunks(RASTER_CHUNK)
+        .map(draw)
+        .reduce_with(|mut a, b| {
+            for (x, y) in a.bits.iter_mut().zip(&b.bits) {
+                *x |= y;
+            }
+            a
+        })
+        .expect("more than one chunk")
+}
+
+/// The grid being filled: column-major bits of the *padded* (dilated) footprints placed so
+/// far, `words` u64 per column, and each column's floor (its lowest empty row).
+struct Atlas {
+    width: u32,
+    height: u32,
+    words: usize,
+    cols: Vec<u64>,
+    floor: Vec<u32>,
+}
+
+impl Atlas {
+    fn new(width: u32, height: u32) -> Self {
+        let words = (height as usize).div_ceil(64);
+        Atlas {
+            width,
+            height,
+            words,
+            cols: vec![0; words * width as usize],
+            floor: vec![0; width as usize],
+        }
+    }
+
+    fn column(&self, x: u32) -> &[u64] {
+        &self.cols[x as usize * self.words..(x as usize + 1) * self.words]
+    }
+
+    /// The highest occupied row of column `x` within rows [lo, hi] (hi < height).
+    fn highest(&self, x: u32, lo: u32, hi: u32) -> Option<u32> {
+        let col = self.column(x);
+        let (wl, wh) = (lo as usize / 64, hi as usize / 64);
+        for w in (wl..=wh).rev() {
+            let mut m = col[w];
+            if w == wh && hi % 64 != 63 {
+                m &= (1u64 << (hi % 64 + 1)) - 1;
+            }
+            if w == wl {
+                m &= !0u64 << (lo % 64);
+            }
+            if m != 0 {
+                return Some(w as u32 * 64 + 63 - m.leading_zeros());
+            }
+        }
+        None
+    }
+
+    /// Marks rows [lo, hi] (hi < height) of column `x` as occupied.
+    fn fill(&mut self, x: u32, lo: u32, hi: u32) {
+        let base = x as usize * self.words;
+        let (wl, wh) = (lo as usize / 64, hi as usize / 64);
+        for w in wl..=wh {
+            let mut m = !0u64;
+            if w == wh && hi % 64 != 63 {
+                m &= (1u64 << (hi % 64 + 1)) - 1;
+            }
+            if w == wl {
+                m &= !0u64 << (lo % 64);
+            }
+            self.cols[base + w] |= m;
+        }
+    }
+
+    /// The lowest y ≤ `max_y` at which `fp`, its left column at x, meets no occupied texel,
+    /// if any. From y = the highest floor under the columns' first runs, a fixed point:
+    /// a run [a, b] of column c meeting occupied rows, the highest at h, forbids every
+    /// y ∈ [y, h − a], so y jumps to h − a + 1; the columns are visited cyclically from the
+    /// last one that collided, until all pass at the same y.
+    fn lowest_fit(&self, fp: &Footprint, x: u32, max_y: u32) -> Option<u32> {
+        let mut y = 0u32;
+        for c in 0..fp.width {
+            if let Some(run) = fp.column(c).first() {
+                y = y.max(self.floor[(x + c) as usize].saturating_sub(run[0]));
+            }
+        }
+        let (mut c, mut clean) = (0u32, 0u32);
+        while clean < fp.width {
+            if y > max_y {
+                return None;
+            }
+            let hit = fp.column(c).iter().find_map(|r| {
+                self.highest(x + c, r[0] + y, r[1] + y)
+                    .map(|h| h - r[0] + 1)
+            });
+            match hit {
+                Some(next) => {
+                    y = next;
+                    clean = 0;
+                }
+                None => {
+                    clean += 1;
+                    c = (c + 1) % fp.width;
+                }
+            }
+        }
+        (y <= max_y).then_some(y)
+    }
+
+    /// Occupies the footprint `fp` placed at (x, y), dilated by `padding` (Chebyshev: each
+    /// run grown by `padding` rows and copied to the `padding` columns on either side), and
+    /// updates the floors.
+    fn place(&mut self, fp: &Footprint, x: u32, y: u32, padding: u32) {
+        for c in 0..fp.width {
+            let xc = x + c;
+            for r in fp.column(c) {
+                let lo = (y + r[0]).saturating_sub(padding);
+                let hi = (y + r[1]).saturating_add(padding).min(self.height - 1);
+                for xx in
+                    xc.saturating_sub(padding)..=xc.saturating_add(padding).min(self.width - 1)
+                {
+                    self.fill(xx, lo, hi);
+                }
+            }
+        }
+        let end = (x + fp.width).saturating_add(padding).min(self.width);
+        for xx in x.saturating_sub(padding)..end {
+            let mut f = self.floor[xx as usize];
+            let col = self.column(xx);
+            while f < self.height {
+                let ones = (col[f as usize / 64] >> (f % 64)).trailing_ones();
+                if ones == 0 {
+                    break;
+                }
+                f = (f + ones).min(self.height);
+            }
+            self.floor[xx as usize] = f;
+        }
+    }
+}
+
+/// Where a chart went: `turns` quarter turns of its base frame, box lower-left at texel `at`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Placement {
+    turns: u8,
+    at: [u32; 2],
+}
+
+/// A packing attempt at one density.
+struct Attempt {
+    placements: Vec<Placement>,
+    /// Per chart: the base frame's box and offset at this density.
+    frames: Vec<([u32; 2], [f64; 2])>,
+    rows_used: u32,
+}
+
+/// Packs the charts `order` (indices into `prepared`) at density `s` into a grid `width`
+/// wide and `height` high; `None` as soon as one does not fit. Each chart, in each of its 4
+/// orientations and at every x, goes to its lowest free y ([`Atlas::lowest_fit`]); the
+/// placement with the lowest top, then the smallest x, then the fewest turns wins.
+fn attempt(
+    prepared: &[Prepared],
+    triangles: &[Vec<[u32; 3]>],
+    order: &[usize],
+    s: f64,
+    width: u32,
+    height: u32,
+    padding: u32,
+) -> Option<Attempt> {
+    let frames: Vec<([u32; 2], [f64; 2])> = prepared.iter().map(|p| p.frame(s)).collect();
+    if order
+        .iter()
+        .any(|&i| frames[i].0[0].max(frames[i].0[1]) > width.min(height))
+    {
+        return None;
+    }
+    let footprints: Vec<[Footprint; 4]> = order
+        .par_iter()
+        .map(|&i| {
+            let (size, offset) = frames[i];
+            let pts = prepared[i].texel_points(s, offset);
+            let base = rasterize(&pts, &triangles[i], size);
+            [0, 1, 2, 3].map(|k| turned_footprint(&base, k))
+        })
+        .collect();
+    let texels: u64 = footprints.iter().map(|f| f[0].texels).sum();
+    if texels > width as u64 * height as u64 {
+        return None;
+    }
+    let mut atlas = Atlas::new(width, height);
+    let mut placements = vec![
+        Placement {
+            turns: 0,
+            at: [0, 0]
+        };
+        prepared.len()
+    ];
+    let mut rows_used = 0u32;
+    for (&i, fps) in order.iter().zip(&footprints) {
+        // (top, x, turns, y)
+        let mut best: Option<(u32, u32, u8, u32)> = None;
+        for (k, fp) in fps.iter().enumerate() {
+            if fp.width > width || fp.height > height {
+                continue;
+            }
+            for x in 0..=width - fp.width {
+                let mut max_y = height - fp.height;
+                if let Some((top, ..)) = best {
+                    if top < fp.height {
+                        break;
+                    }
+                    max_y = max_y.min(top - fp.height);
+                }
+                let Some(y) = atlas.lowest_fit(fp, x, max_y) else {
+                    continue;
+                };
+                let top = y + fp.height;
+                if best.is_none_or(|(bt, bx, ..)| (top, x) < (bt, bx)) {
+                    best = Some((top, x, k as u8, y));
+                }
+            }
+        }
+        let (top, x, turns, y) = best?;
+        atlas.place(&fps[turns as usize], x, y, padding);
+        placements[i] = Placement { turns, at: [x, y] };
+        rows_used = rows_used.max(top);
+    }
+    Some(Attempt {
+        placements,
+        frames,
+        rows_used,
+    })
+}
+
+/// Packs the charts on a `resolution × resolution` texel grid, rigidly (rotation and
+/// translation: no reflection, no scaling beyond the common density, so distortion is
+/// unchanged), with at least `padding` empty texels between any two charts.
+///
+/// `charts[i]` are chart i's points in surface units, `triangles[i]` its triangles as indices
+/// into `charts[i]`. On success every point is replaced by its packed position in [0, 1]²:
+/// texel coordinates (continuous, not snapped) / resolution.
+///
+/// 1. **Footprint.** At density s (texels per unit) a chart's texels are those its closed
+///    triangles meet (separating axes: x, y and the 3 edge normals), so even slivers thinner
+///    than a texel mark what they cross. The chart is centred in a texel box of sides
+///    ⌈s·w + 4δ⌉ × ⌈s·h + 4δ⌉ (w × h its rectangle, δ = 1e-7 texels).
+/// 2. **Orientations.** Each chart is first turned about its centroid to its minimum-area
+///    rectangle (convex hull, rotating calipers: [`super::pack`]); its box is then tried in
+///    4 exact quarter turns (x, y) ↦ (h − y, x), whose footprints are the turned bitmaps.
+/// 3. **Placement.** Charts by decreasing area (ties by index). Each is tried in every
+///    orientation at every column x, at the lowest y where its raw footprint meets none of the
+///    placed footprints dilated by `padding` (Chebyshev): holes under overhangs and concavities
+///    are used. The lowest top wins, then the smallest x, then the fewest turns. Two charts'
+///    texels are then more than `padding` apart in Chebyshev distance. Boxes lie inside the
+///    grid (no margin to the border).
+/// 4. **Density.** With `texels_per_unit: Some(s)`, s is used as given. With `None`, the upper
+///    bound is `min(resolution / sqrt(Σ areas), (resolution − 10⁻³) / longest side)`
+///    (utilization 1; every box fits); from it, steps by a factor 0.9 down until a packing
+///    succeeds (≤ 40), then 7 bisections of log s between the last failure and the success; the
+///    packing at the largest feasible s is kept. At most 48 tries, each stopping at the first
+///    chart that does not fit.
+///
+/// Charts without points take no room (rotation 0). A chart's points that no triangle uses
+/// follow its motion and stay inside its box. The result is deterministic (parallel
+/// rasterization, sequential placement, ties by index).
+///
+/// Errors ([`TexelError`]): resolution 0, a bad fixed density, mismatched lengths, a
+/// non-finite point, a triangle index out of range; with a fixed density, a chart larger than
+/// the atlas or charts that need more rows (reported); with the automatic density, no density
+/// found (too many charts for the resolution and the padding). Nothing moves on error.
+pub fn pack_texels(
+    charts: &mut [Vec<[f64; 2]>],
+    triangles: &[Vec<[u32; 3]>],
+    options: &TexelOptions,
+) -> Result<TexelPacking, TexelError> {
+    let (resolution, padding) = (options.resolution, options.padding);
+    if resolution == 0 {
+        return Err(TexelError::ZeroResolution);
+    }
+    if let Some(s) = options.texels_per_unit {
+        if !(s > 0.0 && s.is_finite()) {
+            return Err(TexelError::BadDensity(s));
+        }
+    }
+    if charts.len() != triangles.len() {
+        return Err(TexelError::LengthMismatch {
+            charts: charts.len(),
+            triangles: triangles.len(),
+        });
+    }
+    for (chart, (pts, tris)) in charts.iter().zip(triangles).enumerate() {
+        if let Some(point) = pts
+            .iter()
+            .position(|p| !(p[0].is_finite() && p[1].is_finite()))
+        {
+            return Err(TexelError::NonFinite {
+                chart,
+                point,
+                position: pts[point],
+            });
+        }
+        for (triangle, t) in tris.iter().enumerate() {
+            if let Some(&index) = t.iter().find(|&&v| v as usize >= pts.len()) {
+                return Err(TexelError::BadIndex {
+                    chart,
+                    triangle,
+                    index,
+                    points: pts.len(),
+                });
+            }
+        }
+    }
+    let prepared: Vec<Prepared> = charts
+        .par_iter()
+        .zip(triangles)
+        .map(|(p, t)| Prepared::new(p, t))
+        .collect();
+    let mut order: Vec<usize> = (0..charts.len())
+        .filter(|&i| !charts[i].is_empty())
+        .collect();
+    order.sort_by(|&a, &b| {
+        prepared[b]
+            .area
+            .total_cmp(&prepared[a].area)
+            .then(a.cmp(&b))
+    });
+    let area: f64 = order.iter().map(|&i| prepared[i].area).sum();
+    let longest = order
+        .iter()
+        .map(|&i| prepared[i].size[0].max(prepared[i].size[1]))
+        .fold(0.0, f64::max);
+    let try_at =
+        |s: f64, height: u32| attempt(&prepared, triangles, &order, s, resolution, height, padding);
+
+    let mut tries = 0u32;
+    let (s, packed) = if order.is_empty() {
+        let s = options.texels_per_unit.unwrap_or(0.0);
+        (s, None)
+    } else if let Some(s) = options.texels_per_unit {
+        for &i in &order {
+            let (size, _) = prepared[i].frame(s);
+            if size[0].max(size[1]) > resolution {
+                return Err(TexelError::ChartTooLarge {
+                    chart: i,
+                    texels: size[0].max(size[1]),
+                    texels_per_unit: s,
+                    resolution,
+                });
+            }
+        }
+        tries += 1;
+        match try_at(s, resolution) {
+            Some(a) => (s, Some(a)),
+            None => {
+                let tall = resolution.saturating_mul(OVERFLOW_ROWS);
+                let rows = try_at(s, tall).map(|a| a.rows_used);
+                return Err(TexelError::DoesNotFit {
+                    rows,
+                    texels_per_unit: s,
+                    resolution,
+                });
+            }
+        }
+    } else {
+        let r = resolution as f64;
+        let mut hi = (r / area.sqrt()).min((r - 1e-3) / longest);
+        if !(hi.is_finite() && hi > 0.0) {
+            // Only degenerate charts (points, or a zero-length side): any density will do.
+            hi = 1.0;
+        }
+        let mut best: Option<(f64, Attempt)> = None;
+        let mut failed: Option<f64> = None;
+        let mut s = hi;
+        for _ in 0..=MAX_DESCENT {
+            tries += 1;
+            if let Some(a) = try_at(s, resolution) {
+                best = Some((s, a));
+                break;
+            }
+            failed = Some(s);
+            s *= DESCENT;
+        }
+        let Some((mut lo, mut kept)) = best else {
+            return Err(TexelError::NoFit {
+                charts: order.len(),
+                resolution,
+                padding,
+                texels_per_unit: s / DESCENT,
+                tries,
+            });
+        };
+        if let Some(mut up) = failed {
+            for _ in 0..BISECTIONS {
+                let mid = (lo * up).sqrt();
+                tries += 1;
+                match try_at(mid, resolution) {
+                    Some(a) => {
+                        lo = mid;
+                        kept = a;
+                    }
+                    None => up = mid,
+                }
+            }
+        }
+        (lo, Some(kept))
+    };
+
+    let mut rotations = vec![0.0; charts.len()];
+    let mut rows_used = 0;
+    if let Some(a) = packed {
+        rows_used = a.rows_used;
+        let r = resolution as f64;
+        for &i in &order {
+            let Placement { turns, at } = a.placements[i];
+            let (size, offset) = a.frames[i];
+            let pts = prepared[i].texel_points(s, offset);
+            for (p, q) in charts[i].iter_mut().zip(pts) {
+                let t = turn_point(q, size, turns);
+                *p = [(t[0] + at[0] as f64) / r, (t[1] + at[1] as f64) / r];
+            }
+            let mut angle = prepared[i].angle + turns as f64 * FRAC_PI_2;
+            while angle > std::f64::consts::PI {
+                angle -= 2.0 * std::f64::consts::PI;
+            }
+            rotations[i] = angle;
+        }
+    }
+    Ok(TexelPacking {
+        texels_per_unit: s,
+        resolution,
+        padding,
+        rows_used,
+        utilization: area * s * s / (resolution as f64 * resolution as f64),
+        rotations,
+        tries,
+    })
+}
+
+/// Checks a packed atlas independently of [`pack_texels`]: rasterizes every triangle at
+/// `resolution` (texel coordinates uv · resolution; texel (i, j) is covered when the closed
+/// triangle meets the closed square [i, i + 1] × [j, j + 1], as the packer but with δ = 0)
+/// and counts the covered texels that have a texel of another chart within Chebyshev
+/// distance `padding` (window minimum and maximum of the chart numbers over the
+/// (2·padding + 1)² square, separably), and the points outside [0, 1]².
+///
+/// `uv`: all points; `triangles`: indices into `uv`; `chart_of_triangle[t]`: the chart of
+/// triangle t. Cost O(resolution² · (padding + 1)) time, 16 bytes per texel.
+pub fn check_texel_padding(
+    uv: &[[f64; 2]],
+    triangles: &[[u32; 3]],
+    chart_of_triangle: &[u32],
+    resolution: u32,
+    padding: u32,
+) -> PaddingCheck {
+    let mut out = PaddingCheck {
+        points_outside: uv
+            .iter()
+            .filter(|p| !((0.0..=1.0).contains(&p[0]) && (0.0..=1.0).contains(&p[1])))
+            .count(),
+        ..PaddingCheck::default()
+    };
+    let n = resolution as usize;
+    if n == 0 {
+        return out;
+    }
+    // Per texel: smallest chart number covering it, and largest + 1 (0: none).
+    let mut lo = vec![u32::MAX; n * n];
+    let mut hi = vec![0u32; n * n];
+    let r = resolution as f64;
+    for (t, tri) in triangles.iter().enumerate() {
+        let chart = chart_of_triangle.get(t).copied().unwrap_or(u32::MAX);
+        let pts = tri.map(|v| uv.get(v as usize).copied());
+        let [Some(a), Some(b), Some(c)] = pts else {
+            out.invalid_triangles += 1;
+            continue;
+        };
+        let t = [a, b, c].map(|p| [p[0] * r, p[1] * r]);
+        if chart == u32::MAX || !t.iter().flatten().all(|x| x.is_finite()) {
+            out.invalid_triangles += 1;
+            continue;
+        }
+        for_each_texel(t, 0.0, resolution, resolution, |i, j| {
+            let k = j as usize * n + i as usize;
+            lo[k] = lo[k].min(chart);
+            hi[k] = hi[k].max(chart + 1);
+        });
+    }
+    let p = padding.min(resolution) as usize;
+    let window = |src: &[u32], pick: fn(u32, u32) -> u32, empty: u32| {
+        let mut rows = vec![empty; n * n];
+        for j in 0..n {
+            for i in 0..n {
+                let row = &src[j * n + i.saturating_sub(p)..j * n + (i + p).min(n - 1) + 1];
+                rows[j * n + i] = row.iter().fold(empty, |m, &v| pick(m, v));
+            }
+        }
+        let mut square = vec![empty; n * n];
+        for j in 0..n {
+            for jj in j.saturating_sub(p)..=(j + p).min(n - 1) {
+                for i in 0..n {
+                    square[j * n + i] = pick(square[j * n + i], rows[jj * n + i]);
+                }
+            }
+        }
+        square
+    };
+    let wlo = window(&lo, u32::min, u32::MAX);
+    let whi = window(&hi, u32::max, 0);
+    for k in 0..n * n {
+        if hi[k] == 0 {
+            continue;
+        }
+        out.covered_texels += 1;
+        if wlo[k] + 1 < whi[k] {
+            out.conflicting_texels += 1;
+            out.first_conflict.get_or_insert([wlo[k], whi[k] - 1]);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shapes::SplitMix64;
+    use std::f64::consts::PI;
+
+    /// A chart: points (surface units) and triangles.
+    type Chart = (Vec<[f64; 2]>, Vec<[u32; 3]>);
+
+    /// `c` turned by `a` about the origin, then moved by `o`.
+    fn moved((pts, tris): Chart, a: f64, o: [f64; 2]) -> Chart {
+        let (s, c) = a.sin_cos();
+        let pts = pts
+            .iter()
+            .map(|p| [c * p[0] - s * p[1] + o[0], s * p[0] + c * p[1] + o[1]])
+            .collect();
+        (pts, tris)
+    }
+
+    /// A fan around the centre over the CCW polygon `ring`.
+    fn fan(ring: Vec<[f64; 2]>) -> Chart {
+        let k = ring.len() as u32;
+        let mut pts = vec![[0.0, 0.0]];
+        pts.extend(ring);
+        let tris = (0..k).map(|i| [0, 1 + i, 1 + (i + 1) % k]).collect();
+        (pts, tris)
+    }
+
+    /// A convex polygon: `k` points on an ellipse (radii rx, ry) at sorted random angles.
+    fn convex(rng: &mut SplitMix64, rx: f64, ry: f64, k: usize) -> Chart {
+        let mut t: Vec<f64> = (0..k).map(|_| rng.range(0.0, 2.0 * PI)).collect();
+        t.sort_by(f64::total_cmp);
+        fan(t.iter().map(|a| [rx * a.cos(), ry * a.sin()]).collect())
+    }
+
+    /// A regular 24-gon of radius `r`.
+    fn disc(r: f64) -> Chart {
+        fan((0..24)
+            .map(|i| {
+                let a = i as f64 * PI / 12.0;
+                [r * a.cos(), r * a.sin()]
+            })
+            .collect())
+    }
+
+    /// A lattice of (nx + 1) × (ny + 1) points, spacing `h`, and the two triangles of each
+    /// cell (i, j) that `keep` accepts. Unused lattice points stay in the chart.
+    fn lattice(nx: u32, ny: u32, h: [f64; 2], keep: impl Fn(u32, u32) -> bool) -> Chart {
+        let pts = (0..=ny)
+            .flat_map(|j| (0..=nx).map(move |i| [i as f64 * h[0], j as f64 * h[1]]))
+            .collect();
+        let v = |i: u32, j: u32| j * (nx + 1) + i;
+        let mut tris = Vec::new();
+        for j in 0..ny {
+            for i in 0..nx {
+                if keep(i, j) {
+                    tris.push([v(i, j), v(i + 1, j), v(i + 1, j + 1)]);
+                    tris.push([v(i, j), v(i + 1, j + 1), v(i, j + 1)]);
+                }
+            }
+        }
+        (pts, tris)
+    }
+
+    /// An L: a square of side `side` without its upper-right quarter (area 3/4 of its box).
+    fn l_shape(side: f64) -> Chart {
+        lattice(4, 4, [side / 4.0; 2], |i, j| i < 2 || j < 2)
+    }
+
+    /// A mix of random convex polygons, L-shapes, discs, slivers and one long thin strip, each
+    /// turned and moved anywhere.
+    fn mixed_charts(n: usize, seed: u64) -> Vec<Chart> {
+        let mut rng = SplitMix64::new(seed);
+        let mut charts: Vec<Chart> = (0..n)
+            .map(|i| {
+                let size = rng.range(0.2, 3.0);
+                let ry = size * rng.range(0.2, 1.0);
+                let c = match i % 5 {
+                    0 => convex(&mut rng, size, ry, 3 + i % 17),
+                    1 => l_shape(size),
+                    2 => disc(size / 2.0),
+                    // A sliver: thinner than a texel at any density tried here.
+                    3 => (
+                        vec![[0.0, 0.0], [size, 0.0], [size / 3.0, 1e-4 * size]],
+                        vec![[0, 1, 2]],
+                    ),
+                    _ => lattice(3, 2, [size / 3.0, size / 4.0], |_, _| true),
+                };
+                let a = rng.range(0.0, 2.0 * PI);
+                moved(c, a, [rng.range(-50.0, 50.0), rng.range(-50.0, 50.0)])
+            })
+            .collect();
+        charts.push(moved(
+            lattice(60, 1, [0.1, 0.05], |_, _| true),
+            0.3,
+            [5.0, 5.0],
+        ));
+        charts
+    }
+
+    fn split(charts: &[Chart]) -> (Vec<Vec<[f64; 2]>>, Vec<Vec<[u32; 3]>>) {
+        charts.iter().cloned().unzip()
+    }
+
+    /// Packs `charts`, then checks the result: [`check_texel_padding`] clean at the packing's
+    /// resolution and padding, every chart moved rigidly without reflection (distances
+    /// scaled back by resolution / s kept to 1e-9 of the chart's size, each triangle's
+    /// signed area kept), the figures of the packing consistent.
+    fn pack_and_check(
+        charts: &[Chart],
+        options: &TexelOptions,
+    ) -> (TexelPacking, Vec<Vec<[f64; 2]>>) {
+        let (mut uv, tris) = split(charts);
+        let packing = pack_texels(&mut uv, &tris, options).expect("the charts fit");
+        let (mut all, mut all_tris, mut chart_of) = (Vec::new(), Vec::new(), Vec::new());
+        for (c, (pts, t)) in uv.iter().zip(&tris).enumerate() {
+            let base = all.len() as u32;
+            all.extend_from_slice(pts);
+            all_tris.extend(t.iter().map(|t| t.map(|v| v + base)));
+            chart_of.extend(std::iter::repeat_n(c as u32, t.len()));
+        }
+        let check = check_texel_padding(
+            &all,
+            &all_tris,
+            &chart_of,
+            packing.resolution,
+            packing.padding,
+        );
+        assert!(check.is_ok(), "{check:?}");
+        assert!(packing.rows_used <= packing.resolution);
+        assert!(packing.tries <= 1 + MAX_DESCENT + BISECTIONS);
+        let scale = packing.resolution as f64 / packing.texels_per_unit;
+        let mut area = 0.0;
+        for ((before, t), after) in charts.iter().zip(&uv) {
+            let Some((lo, hi)) = super::super::bbox(before) else {
+                continue;
+            };
+            let size = (hi[0] - lo[0]).hypot(hi[1] - lo[1]);
+            for i in 0..before.len() {
+                for j in i + 1..before.len() {
+                    let d0 = (before[i][0] - before[j][0]).hypot(before[i][1] - before[j][1]);
+                    let d1 = (after[i][0] - after[j][0]).hypot(after[i][1] - after[j][1]) * scale;
+                    assert!((d1 - d0).abs() <= 1e-9 * size, "distance {d0} -> {d1}");
+                }
+            }
+            let signed = |p: &[[f64; 2]], t: &[u32; 3]| {
+                let [a, b, c] = t.map(|v| p[v as usize]);
+                ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])) / 2.0
+            };
+            for t in t {
+                let (a0, a1) = (signed(before, t), signed(after, t) * scale * scale);
+                assert!((a1 - a0).abs() <= 1e-9 * size * size, "area {a0} -> {a1}");
+                area += a0.abs();
+            }
+        }
+        let expected = area * packing.texels_per_unit.powi(2) / (packing.resolution as f64).powi(2);
+        assert!((packing.utilization - expected).abs() <= 1e-9 * expected.max(1e-300));
+        assert!(packing.utilization <= 1.0);
+        (packing, uv)
+    }
+
+    #[test]
+    fn conservative_raster_marks_every_touched_texel() {
+        let mut rng = SplitMix64::new(3);
+        for _ in 0..300 {
+            let scale = 10f64.powf(rng.range(-2.0, 1.0));
+            let c = [rng.range(2.0, 14.0), rng.range(2.0, 14.0)];
+            let mut t = [[0.0; 2]; 3];
+            for p in &mut t {
+                *p = [
+                    c[0] + scale * rng.range(-1.0, 1.0),
+                    c[1] + scale * rng.range(-1.0, 1.0),
+                ];
+            }
+            if rng.next_u64() % 4 == 0 {
+                // A sliver: the third vertex almost on the first edge.
+                let u = rng.next_f64();
+                t[2] = [
+                    t[0][0] + u * (t[1][0] - t[0][0]),
+                    t[0][1] + u * (t[1][1] - t[0][1]) + 1e-9,
+                ];
+            }
+            let mut bm = Bitmap::new(16, 16);
+            for_each_texel(t, 0.0, 16, 16, |i, j| bm.set(i, j));
+            // Samples of the triangle (barycentric) lie in marked texels.
+            for _ in 0..400 {
+                let (mut a, mut b) = (rng.next_f64(), rng.next_f64());
+                if a + b > 1.0 {
+                    (a, b) = (1.0 - a, 1.0 - b);
+                }
+                let p = [0, 1].map(|k| t[0][k] + a * (t[1][k] - t[0][k]) + b * (t[2][k] - t[0][k]));
+                if !(p[0] >= 0.0 && p[1] >= 0.0 && p[0] < 16.0 && p[1] < 16.0) {
+                    continue;
+                }
+                let (i, j) = (p[0].floor() as u32, p[1].floor() as u32);
+                assert!(
+                    bm.get(i, j),
+                    "{t:?}: sample {p:?} in unmarked texel ({i}, {j})"
+                );
+            }
+            // Marked texels meet the triangle's box.
+            for j in 0..16 {
+                for i in 0..16 {
+                    if bm.get(i, j) {
+                        let lo = [0, 1].map(|k| t[0][k].min(t[1][k]).min(t[2][k]));
+                        let hi = [0, 1].map(|k| t[0][k].max(t[1][k]).max(t[2][k]));
+                        assert!(i as f64 <= hi[0] && i as f64 + 1.0 >= lo[0]);
+                        assert!(j as f64 <= hi[1] && j as f64 + 1.0 >= lo[1]);
+                    }
+                }
+            }
+        }
+        // The edge-normal axis at work: the triangle below x + y = 3.5 marks the texels whose
+        // lower-left corner (i, j) has i + j < 3.5, not the other texels of its box.
+        let mut bm = Bitmap::new(4, 4);
+        for_each_texel([[0.0, 0.0], [3.5, 0.0], [0.0, 3.5]], 0.0, 4, 4, |i, j| {
+            bm.set(i, j)
+        });
+        for j in 0..4 {
+            for i in 0..4 {
+                assert_eq!(bm.get(i, j), i + j <= 3, "texel ({i}, {j})");
+            }
+        }
+    }
+
+    #[test]
+    fn random_charts_keep_padding_and_move_rigidly() {
+        for seed in 0..3u64 {
+            for (resolution, padding) in [(256, 0), (512, 2), (512, 5)] {
+                let charts = mixed_charts(40, seed);
+                let options = TexelOptions::DEFAULT
+                    .with_resolution(resolution)
+                    .with_padding(padding);
+                let (p, uv) = pack_and_check(&charts, &options);
+                eprintln!(
+                    "seed {seed} {resolution}/{padding}: utilization {:.3}, s {:.2}, rows {}, tries {}",
+                    p.utilization, p.texels_per_unit, p.rows_used, p.tries
+                );
+                assert!(
+                    uv.iter()
+                        .flatten()
+                        .all(|q| (0.0..=1.0).contains(&q[0]) && (0.0..=1.0).contains(&q[1]))
+                );
+            }
+        }
+    }
+}
