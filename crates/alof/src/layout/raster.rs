@@ -480,13 +480,15 @@ fn rasterize(points: &[[f64; 2]], triangles: &[[u32; 3]], size: [u32; 2]) -> Bit
 }
 
 /// The grid being filled: column-major bits of the *padded* (dilated) footprints placed so
-/// far, `words` u64 per column, and each column's floor (its lowest empty row).
+/// far, `words` u64 per column, each column's floor (its lowest empty row) and top (its
+/// highest occupied row + 1, 0 when empty).
 struct Atlas {
     width: u32,
     height: u32,
     words: usize,
     cols: Vec<u64>,
     floor: Vec<u32>,
+    top: Vec<u32>,
 }
 
 impl Atlas {
@@ -498,6 +500,7 @@ impl Atlas {
             words,
             cols: vec![0; words * width as usize],
             floor: vec![0; width as usize],
+            top: vec![0; width as usize],
         }
     }
 
@@ -541,19 +544,23 @@ impl Atlas {
     }
 
     /// The lowest y ≤ `max_y` at which `fp`, its left column at x, meets no occupied texel,
-    /// if any. From y = the highest floor under the columns' first runs, a fixed point:
-    /// a run [a, b] of column c meeting occupied rows, the highest at h, forbids every
-    /// y ∈ [y, h − a], so y jumps to h − a + 1; the columns are visited cyclically from the
-    /// last one that collided, until all pass at the same y.
+    /// if any. It lies between y₀ = max over columns c of (floor − a_c) and
+    /// y₁ = max (top − a_c), a_c the bottom of column c's first run: below y₀ a first run
+    /// meets the solid floor, at y₁ every run is above everything. From y₀, a fixed point: a
+    /// run [a, b] of column c meeting occupied rows, the highest at h, forbids every
+    /// y ∈ [y, h − a], so y jumps to h − a + 1 (y₁ at most); the columns are visited
+    /// cyclically from the last one that collided, until all pass at the same y.
     fn lowest_fit(&self, fp: &Footprint, x: u32, max_y: u32) -> Option<u32> {
-        let mut y = 0u32;
+        let (mut y, mut above) = (0u32, 0u32);
         for c in 0..fp.width {
             if let Some(run) = fp.column(c).first() {
-                y = y.max(self.floor[(x + c) as usize].saturating_sub(run[0]));
+                let xc = (x + c) as usize;
+                y = y.max(self.floor[xc].saturating_sub(run[0]));
+                above = above.max(self.top[xc].saturating_sub(run[0]));
             }
         }
         let (mut c, mut clean) = (0u32, 0u32);
-        while clean < fp.width {
+        while clean < fp.width && y < above {
             if y > max_y {
                 return None;
             }
@@ -602,7 +609,12 @@ impl Atlas {
                 }
                 f = (f + ones).min(self.height);
             }
+            let top = (0..self.words)
+                .rev()
+                .find(|&w| col[w] != 0)
+                .map_or(0, |w| w as u32 * 64 + 64 - col[w].leading_zeros());
             self.floor[xx as usize] = f;
+            self.top[xx as usize] = top;
         }
     }
 }
@@ -625,7 +637,7 @@ struct Attempt {
 /// Packs the charts `order` (indices into `prepared`) at density `s` into a grid `width`
 /// wide and `height` high; `None` as soon as one does not fit. Each chart, in each of its 4
 /// orientations and at every x, goes to its lowest free y ([`Atlas::lowest_fit`]); the
-/// placement with the lowest top, then the smallest x, then the fewest turns wins.
+/// placement with the lowest top, then the fewest turns, then the smallest x wins.
 fn attempt(
     prepared: &[Prepared],
     triangles: &[Vec<[u32; 3]>],
@@ -665,7 +677,8 @@ fn attempt(
     ];
     let mut rows_used = 0u32;
     for (&i, fps) in order.iter().zip(&footprints) {
-        // (top, x, turns, y)
+        // (top, x, turns, y): the lowest top wins, then the first found (fewest turns, then
+        // smallest x); later candidates must be strictly lower, which bounds their y.
         let mut best: Option<(u32, u32, u8, u32)> = None;
         for (k, fp) in fps.iter().enumerate() {
             if fp.width > width || fp.height > height {
@@ -674,24 +687,21 @@ fn attempt(
             for x in 0..=width - fp.width {
                 let mut max_y = height - fp.height;
                 if let Some((top, ..)) = best {
-                    if top < fp.height {
+                    if top <= fp.height {
                         break;
                     }
-                    max_y = max_y.min(top - fp.height);
+                    max_y = max_y.min(top - fp.height - 1);
                 }
-                let Some(y) = atlas.lowest_fit(fp, x, max_y) else {
-                    continue;
-                };
-                let top = y + fp.height;
-                if best.is_none_or(|(bt, bx, ..)| (top, x) < (bt, bx)) {
-                    best = Some((top, x, k as u8, y));
+                if let Some(y) = atlas.lowest_fit(fp, x, max_y) {
+                    best = Some((y + fp.height, x, k as u8, y));
                 }
             }
         }
-        let (top, x, turns, y) = best?;
-        atlas.place(&fps[turns as usize], x, y, padding);
+        let (_, x, turns, y) = best?;
+        let fp = &fps[turns as usize];
+        atlas.place(fp, x, y, padding);
         placements[i] = Placement { turns, at: [x, y] };
-        rows_used = rows_used.max(top);
+        rows_used = rows_used.max(y + fp.height);
     }
     Some(Attempt {
         placements,
@@ -718,7 +728,7 @@ fn attempt(
 /// 3. **Placement.** Charts by decreasing area (ties by index). Each is tried in every
 ///    orientation at every column x, at the lowest y where its raw footprint meets none of the
 ///    placed footprints dilated by `padding` (Chebyshev): holes under overhangs and concavities
-///    are used. The lowest top wins, then the smallest x, then the fewest turns. Two charts'
+///    are used. The lowest top wins, then the fewest turns, then the smallest x. Two charts'
 ///    texels are then more than `padding` apart in Chebyshev distance. Boxes lie inside the
 ///    grid (no margin to the border).
 /// 4. **Density.** With `texels_per_unit: Some(s)`, s is used as given. With `None`, the upper
@@ -1087,7 +1097,10 @@ mod tests {
         charts
     }
 
-    fn split(charts: &[Chart]) -> (Vec<Vec<[f64; 2]>>, Vec<Vec<[u32; 3]>>) {
+    /// Points of several charts, triangles of several charts.
+    type Split = (Vec<Vec<[f64; 2]>>, Vec<Vec<[u32; 3]>>);
+
+    fn split(charts: &[Chart]) -> Split {
         charts.iter().cloned().unzip()
     }
 
@@ -1101,13 +1114,7 @@ mod tests {
     ) -> (TexelPacking, Vec<Vec<[f64; 2]>>) {
         let (mut uv, tris) = split(charts);
         let packing = pack_texels(&mut uv, &tris, options).expect("the charts fit");
-        let (mut all, mut all_tris, mut chart_of) = (Vec::new(), Vec::new(), Vec::new());
-        for (c, (pts, t)) in uv.iter().zip(&tris).enumerate() {
-            let base = all.len() as u32;
-            all.extend_from_slice(pts);
-            all_tris.extend(t.iter().map(|t| t.map(|v| v + base)));
-            chart_of.extend(std::iter::repeat_n(c as u32, t.len()));
-        }
+        let (all, all_tris, chart_of) = flatten(&uv, &tris);
         let check = check_texel_padding(
             &all,
             &all_tris,
@@ -1232,5 +1239,335 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// `n` random squares (side 1 to 1.5) and discs (diameter 1 to 1.5), turned and moved.
+    fn squares_and_discs(n: usize, seed: u64) -> Vec<Chart> {
+        let mut rng = SplitMix64::new(seed);
+        (0..n)
+            .map(|i| {
+                let side = rng.range(1.0, 1.5);
+                let c = if i % 2 == 0 {
+                    lattice(2, 2, [side / 2.0; 2], |_, _| true)
+                } else {
+                    disc(side / 2.0)
+                };
+                let a = rng.range(0.0, 2.0 * PI);
+                moved(c, a, [rng.range(-50.0, 50.0), rng.range(-50.0, 50.0)])
+            })
+            .collect()
+    }
+
+    #[test]
+    fn many_similar_charts_fill_the_atlas() {
+        let options = TexelOptions::DEFAULT.with_resolution(1024).with_padding(2);
+        // Squares and discs: the discs alone cover at most π/(2√3) ≈ 0.907 of the plane
+        // (hexagonal packing), so 0.75 with padding and conservative rasterization is
+        // a tight packing, not a loose one.
+        let (p, _) = pack_and_check(&squares_and_discs(200, 1), &options);
+        eprintln!(
+            "200 squares/discs: utilization {:.3}, tries {}",
+            p.utilization, p.tries
+        );
+        assert!(p.utilization >= 0.70, "{p:?}");
+        // L-shapes cover 3/4 of their bounding box: a packer of bounding boxes stays below
+        // 0.75; interlocking them (concavities, holes) goes above.
+        let mut rng = SplitMix64::new(2);
+        let ls: Vec<Chart> = (0..200)
+            .map(|_| {
+                let c = l_shape(rng.range(1.0, 1.5));
+                moved(c, rng.range(0.0, 2.0 * PI), [rng.range(-9.0, 9.0); 2])
+            })
+            .collect();
+        let (p, _) = pack_and_check(&ls, &options.clone().with_padding(1));
+        // The bounding-rectangle packer with the same gap (1 texel at that density, plus the
+        // texel of the conservative rasterization) on the same charts.
+        let mut boxed: Vec<Vec<[f64; 2]>> = ls.iter().map(|c| c.0.clone()).collect();
+        super::super::pack(&mut boxed, 2.0 / p.texels_per_unit);
+        let all: Vec<[f64; 2]> = boxed.iter().flatten().copied().collect();
+        let (lo, hi) = super::super::bbox(&all).unwrap();
+        let side = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+        let area: f64 = ls
+            .iter()
+            .flat_map(|(pts, tris)| {
+                tris.iter().map(move |t| {
+                    let [a, b, c] = t.map(|v| pts[v as usize]);
+                    ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])).abs() / 2.0
+                })
+            })
+            .sum();
+        let boxes = area / (side * side);
+        eprintln!(
+            "200 L-shapes: utilization {:.3} (bounding rectangles {boxes:.3}), tries {}",
+            p.utilization, p.tries
+        );
+        assert!(p.utilization > boxes + 0.05, "{p:?} vs {boxes}");
+    }
+
+    /// (points, triangles, chart of triangle) of packed charts, all in one list.
+    fn flatten(
+        uv: &[Vec<[f64; 2]>],
+        tris: &[Vec<[u32; 3]>],
+    ) -> (Vec<[f64; 2]>, Vec<[u32; 3]>, Vec<u32>) {
+        let (mut all, mut all_tris, mut chart_of) = (Vec::new(), Vec::new(), Vec::new());
+        for (c, (pts, t)) in uv.iter().zip(tris).enumerate() {
+            let base = all.len() as u32;
+            all.extend_from_slice(pts);
+            all_tris.extend(t.iter().map(|t| t.map(|v| v + base)));
+            chart_of.extend(std::iter::repeat_n(c as u32, t.len()));
+        }
+        (all, all_tris, chart_of)
+    }
+
+    #[test]
+    fn a_small_chart_goes_into_a_hole() {
+        // A 10 × 10 frame around a 6 × 6 hole fills the 64² atlas at 6.3 texels per unit; the
+        // 4 × 4 square (25.2 texels + padding) fits only in the hole.
+        let frame = lattice(5, 5, [2.0; 2], |i, j| {
+            !(1..4).contains(&i) || !(1..4).contains(&j)
+        });
+        let square = moved(lattice(1, 1, [4.0; 2], |_, _| true), 0.0, [30.0, 0.0]);
+        let charts = vec![square, frame];
+        let options = TexelOptions::DEFAULT
+            .with_resolution(64)
+            .with_padding(2)
+            .with_texels_per_unit(Some(6.3));
+        let (p, uv) = pack_and_check(&charts, &options);
+        assert_eq!(p.tries, 1);
+        // The square's centre is the frame's.
+        let centre = |c: &[[f64; 2]]| {
+            let (lo, hi) = super::super::bbox(c).unwrap();
+            [(lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0]
+        };
+        let (a, b) = (centre(&uv[0]), centre(&uv[1]));
+        assert!(
+            (a[0] - b[0]).abs() < 0.1 && (a[1] - b[1]).abs() < 0.1,
+            "{a:?} {b:?}"
+        );
+    }
+
+    #[test]
+    fn fixed_density_errors_and_fits() {
+        let charts = squares_and_discs(30, 4);
+        let (mut uv, tris) = split(&charts);
+        let before = uv.clone();
+        let big = TexelOptions::DEFAULT
+            .with_resolution(128)
+            .with_texels_per_unit(Some(40.0));
+        match pack_texels(&mut uv, &tris, &big) {
+            Err(TexelError::DoesNotFit {
+                rows: Some(rows), ..
+            }) => assert!(rows > 128, "{rows}"),
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(uv, before, "nothing moves on error");
+        let e = pack_texels(
+            &mut uv,
+            &tris,
+            &big.clone().with_texels_per_unit(Some(200.0)),
+        )
+        .unwrap_err();
+        assert!(
+            matches!(e, TexelError::ChartTooLarge { texels, .. } if texels > 128),
+            "{e}"
+        );
+        assert!(e.to_string().contains("raise the resolution"), "{e}");
+        // A density that fits is used as given.
+        let (p, _) = pack_and_check(&charts, &big.clone().with_texels_per_unit(Some(10.0)));
+        assert_eq!((p.texels_per_unit, p.tries), (10.0, 1));
+    }
+
+    #[test]
+    fn single_huge_chart_fills_the_atlas() {
+        let square = moved(lattice(30, 30, [0.1; 2], |_, _| true), 0.7, [3.0, -2.0]);
+        let (p, _) = pack_and_check(&[square], &TexelOptions::DEFAULT.with_resolution(256));
+        assert!(p.utilization > 0.99, "{p:?}");
+        // Turned back by 0.7 (to the square's own axes), up to quarter turns.
+        let r = (p.rotations[0] + 0.7).rem_euclid(PI / 2.0);
+        assert!(r < 1e-9 || PI / 2.0 - r < 1e-9, "{}", p.rotations[0]);
+        let (p, _) = pack_and_check(&[disc(3.0)], &TexelOptions::DEFAULT.with_resolution(300));
+        assert!(p.utilization > 0.75, "{p:?}");
+    }
+
+    #[test]
+    fn empty_and_degenerate_input() {
+        let mut none: Vec<Vec<[f64; 2]>> = Vec::new();
+        let p = pack_texels(&mut none, &[], &TexelOptions::DEFAULT).unwrap();
+        assert_eq!((p.rows_used, p.utilization, p.tries), (0, 0.0, 0));
+        // Charts without points, without triangles, or collapsed to a point or a segment.
+        let charts: Vec<Chart> = vec![
+            (vec![], vec![]),
+            (vec![[3.0, 4.0], [5.0, 4.0]], vec![]),
+            (vec![[1.0, 1.0]; 3], vec![[0, 1, 2]]),
+            (vec![[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]], vec![[0, 1, 2]]),
+            disc(1.0),
+        ];
+        let (p, uv) = pack_and_check(&charts, &TexelOptions::DEFAULT.with_resolution(64));
+        assert!(uv[0].is_empty() && p.rotations[0] == 0.0);
+        assert!(
+            uv.iter()
+                .flatten()
+                .all(|q| (0.0..=1.0).contains(&q[0]) && (0.0..=1.0).contains(&q[1]))
+        );
+        // Bad input.
+        let (mut uv, tris) = split(&charts);
+        let e = |uv: &mut [Vec<[f64; 2]>], tris: &[Vec<[u32; 3]>], o: TexelOptions| {
+            pack_texels(uv, tris, &o).unwrap_err()
+        };
+        assert_eq!(
+            e(&mut uv, &tris, TexelOptions::DEFAULT.with_resolution(0)),
+            TexelError::ZeroResolution
+        );
+        assert!(matches!(
+            e(
+                &mut uv,
+                &tris,
+                TexelOptions::DEFAULT.with_texels_per_unit(Some(-1.0))
+            ),
+            TexelError::BadDensity(_)
+        ));
+        assert!(matches!(
+            e(&mut uv, &tris[1..], TexelOptions::DEFAULT),
+            TexelError::LengthMismatch { .. }
+        ));
+        let mut bad_tris = tris.clone();
+        bad_tris[4][2] = [0, 1, 99];
+        assert!(matches!(
+            e(&mut uv, &bad_tris, TexelOptions::DEFAULT),
+            TexelError::BadIndex {
+                chart: 4,
+                triangle: 2,
+                index: 99,
+                ..
+            }
+        ));
+        uv[4][3][1] = f64::NAN;
+        assert!(matches!(
+            e(&mut uv, &tris, TexelOptions::DEFAULT),
+            TexelError::NonFinite {
+                chart: 4,
+                point: 3,
+                ..
+            }
+        ));
+    }
+
+    #[test]
+    fn padding_0_and_8() {
+        let charts = mixed_charts(30, 5);
+        let o = TexelOptions::DEFAULT.with_resolution(512);
+        let (p0, _) = pack_and_check(&charts, &o.clone().with_padding(0));
+        let (p8, uv8) = pack_and_check(&charts, &o.clone().with_padding(8));
+        eprintln!(
+            "padding 0: {:.3}, padding 8: {:.3}",
+            p0.utilization, p8.utilization
+        );
+        assert!(p8.utilization < p0.utilization && p8.texels_per_unit < p0.texels_per_unit);
+        // The padding-8 atlas passes the check at padding 8, so at every smaller padding.
+        let (_, tris) = split(&charts);
+        let (all, t, of) = flatten(&uv8, &tris);
+        assert!(check_texel_padding(&all, &t, &of, 512, 3).is_ok());
+    }
+
+    #[test]
+    fn check_finds_charts_too_close() {
+        // Two squares in texel units at resolution 16: [2, 4]² (texels 1..=4 touched, closed
+        // squares) and [5.5, 7.5] × [2, 4] (texels 5..=7): adjacent texels, Chebyshev 1.
+        let r = 16.0;
+        let sq = |x0: f64| {
+            [[x0, 2.0], [x0 + 2.0, 2.0], [x0 + 2.0, 4.0], [x0, 4.0]].map(|p| [p[0] / r, p[1] / r])
+        };
+        let mut uv: Vec<[f64; 2]> = sq(2.0).into_iter().chain(sq(5.5)).collect();
+        let tris = [[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]];
+        let of = [0, 0, 1, 1];
+        let c = check_texel_padding(&uv, &tris, &of, 16, 2);
+        assert!(
+            c.conflicting_texels > 0 && c.first_conflict == Some([0, 1]),
+            "{c:?}"
+        );
+        assert_eq!(c.covered_texels, 16 + 12);
+        assert!(check_texel_padding(&uv, &tris, &of, 16, 0).is_ok());
+        // Overlap counts even without padding; so do points outside and bad triangles.
+        let c = check_texel_padding(&uv, &tris, &[0, 0, 0, 1], 16, 0);
+        assert!(c.conflicting_texels > 0, "{c:?}");
+        uv[0][0] = -0.01;
+        let c = check_texel_padding(&uv, &[[0, 1, 2], [0, 1, 99]], &[0], 16, 0);
+        assert_eq!((c.points_outside, c.invalid_triangles), (1, 1));
+    }
+
+    #[test]
+    fn packing_is_deterministic() {
+        let charts = mixed_charts(50, 9);
+        let o = TexelOptions::DEFAULT.with_resolution(512);
+        let (pa, a) = pack_and_check(&charts, &o);
+        let (pb, b) = pack_and_check(&charts, &o);
+        assert_eq!(pa, pb);
+        let bits = |v: &[Vec<[f64; 2]>]| -> Vec<u64> {
+            v.iter()
+                .flatten()
+                .flat_map(|p| p.map(f64::to_bits))
+                .collect()
+        };
+        assert_eq!(bits(&a), bits(&b));
+    }
+
+    #[test]
+    fn density_search_is_bounded() {
+        // 100 charts need at least 100 · (1 + 2·2)²... more than the 8 × 8 texels: no density
+        // fits, and the search stops after its bounded tries.
+        let charts = squares_and_discs(100, 6);
+        let (mut uv, tris) = split(&charts);
+        let o = TexelOptions::DEFAULT.with_resolution(8).with_padding(2);
+        match pack_texels(&mut uv, &tris, &o) {
+            Err(e @ TexelError::NoFit { tries, .. }) => {
+                assert_eq!(tries, 1 + MAX_DESCENT, "{e}");
+                assert!(e.to_string().contains("raise the resolution"));
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    /// Pack times (release: `cargo test --release -- --ignored --nocapture measure`): 50
+    /// charts of 20k triangles in all, and one chart of 1M triangles, at 1024².
+    #[test]
+    #[ignore]
+    fn measure_pack_times() {
+        let mut rng = SplitMix64::new(12);
+        let many: Vec<Chart> = (0..50)
+            .map(|i| {
+                let n = 10;
+                let (w, h) = (rng.range(0.5, 3.0), rng.range(0.5, 3.0));
+                let c = if i % 2 == 0 {
+                    lattice(n, n, [w / n as f64, h / n as f64], |_, _| true)
+                } else {
+                    lattice(n, n, [w / n as f64; 2], |i, j| i < n / 2 || j < n / 2)
+                };
+                moved(c, rng.range(0.0, 2.0 * PI), [0.0, 0.0])
+            })
+            .collect();
+        let n: usize = many.iter().map(|c| c.1.len()).sum();
+        let t = std::time::Instant::now();
+        let (mut uv, tris) = split(&many);
+        let p = pack_texels(&mut uv, &tris, &TexelOptions::DEFAULT).unwrap();
+        eprintln!(
+            "50 charts, {n} triangles: {:?}, utilization {:.3}, tries {}",
+            t.elapsed(),
+            p.utilization,
+            p.tries
+        );
+        let (mut pts, tris) = lattice(707, 707, [1.0 / 707.0; 2], |_, _| true);
+        for p in &mut pts {
+            p[0] += 0.1 * (3.0 * p[1]).sin();
+        }
+        let t = std::time::Instant::now();
+        let (mut uv, tris) = (vec![pts], vec![tris]);
+        let p = pack_texels(&mut uv, &tris, &TexelOptions::DEFAULT).unwrap();
+        eprintln!(
+            "1 chart, {} triangles: {:?}, utilization {:.3}, tries {}",
+            tris[0].len(),
+            t.elapsed(),
+            p.utilization,
+            p.tries
+        );
     }
 }
