@@ -94,8 +94,8 @@ pub struct TexelPacking {
     pub utilization: f64,
     /// Angle each chart was turned by, radians in (−π, π] (0 for charts without points).
     pub rotations: Vec<f64>,
-    /// Densities tried (each a full packing attempt); at most 1 + [`MAX_DESCENT`] +
-    /// [`BISECTIONS`] = 48 with an automatic density, 1 or 2 with a fixed one.
+    /// Densities tried (each a full packing attempt): at most 1 + 40 (descent) + 7
+    /// (bisection) = 48 with an automatic density, 1 with a fixed one.
     pub tries: u32,
 }
 
@@ -556,6 +556,9 @@ impl Atlas {
             if let Some(run) = fp.column(c).first() {
                 let xc = (x + c) as usize;
                 y = y.max(self.floor[xc].saturating_sub(run[0]));
+                if y > max_y {
+                    return None;
+                }
                 above = above.max(self.top[xc].saturating_sub(run[0]));
             }
         }
@@ -1535,7 +1538,7 @@ mod tests {
         let mut rng = SplitMix64::new(12);
         let many: Vec<Chart> = (0..50)
             .map(|i| {
-                let n = 10;
+                let n = 16;
                 let (w, h) = (rng.range(0.5, 3.0), rng.range(0.5, 3.0));
                 let c = if i % 2 == 0 {
                     lattice(n, n, [w / n as f64, h / n as f64], |_, _| true)
