@@ -275,7 +275,36 @@ impl Seamer<'_> {
         let mut opts = options.clone();
         opts.refine.untangle = options.refine.untangle && depth == 0;
         let splittable = |n_triangles: usize| depth < MAX_SPLIT_DEPTH && n_triangles >= 2;
-        let parent = match self.flatten_piece(part, &opts, first) {
+        let flattened = self.flatten_piece(part, &opts, first);
+        // Seams between the same two loops cut a piece in two or more: each is a chart of its
+        // own (flattened together, their maps lie anywhere relative to one another).
+        if let Ok(piece) = &flattened {
+            let pieces = split_components(&piece.mesh);
+            if pieces.len() > 1 {
+                let mut all = Vec::new();
+                for c in pieces {
+                    let part = Part {
+                        vertices: c
+                            .vertices
+                            .iter()
+                            .map(|&v| piece.vertices[v as usize])
+                            .collect(),
+                        triangles: c
+                            .triangles
+                            .iter()
+                            .map(|&t| piece.triangles[t as usize])
+                            .collect(),
+                        mesh: c.mesh,
+                    };
+                    all.append(&mut self.flatten_or_split(part, None, depth + 1)?);
+                }
+                if let (Some(first), Ok(piece)) = (all.first_mut(), &flattened) {
+                    first.flat.timings.add(&piece.flat.timings);
+                }
+                return Ok(all);
+            }
+        }
+        let parent = match flattened {
             Ok(piece) if shippable(&piece, options) || !splittable(piece.mesh.n_triangles()) => {
                 return Ok(vec![piece]);
             }
