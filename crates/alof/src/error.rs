@@ -84,6 +84,10 @@ pub enum Error {
         /// What the refinement reported.
         why: String,
     },
+    /// The charts of an atlas cannot be packed as asked (a fixed density too high for the
+    /// resolution, or too many charts for the resolution and the padding).
+    #[error("cannot pack the atlas: {0}")]
+    Packing(crate::layout::TexelError),
     /// The mesh violates an invariant that cleaning should have established (internal error).
     #[error("internal error: mesh invariant violated: {0}")]
     Invariant(String),

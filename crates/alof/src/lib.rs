@@ -102,6 +102,7 @@ pub mod align;
 #[cfg(not(feature = "stages"))]
 #[allow(dead_code, unused_imports)]
 pub(crate) mod align;
+pub mod atlas;
 pub mod constraints;
 /// Seams: cutting handles, closed components and collapsing regions open.
 #[cfg(feature = "stages")]
@@ -154,9 +155,11 @@ pub use align::aspect::Normalization;
 pub use align::factor::OrderingKind;
 pub use align::spectrum::{EigenMethod, EigenOptions, MultilevelOptions, Solver};
 pub use alof_io as io;
+pub use atlas::{Atlas, AtlasOptions, atlas};
 pub use constraints::{ConstraintError, Constraints, Parameterizer, Warning};
 pub use cut::{CutMode, CutReport};
 pub use error::Error;
+pub use layout::{PaddingCheck, TexelError, TexelOptions, TexelPacking};
 pub use mesh::{CleanMesh, CleanOptions, CleanReport, TriMesh, clean};
 pub use metrics::{Distortion, OverlapReport, distortion};
 pub use pipeline::{

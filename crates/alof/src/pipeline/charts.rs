@@ -118,7 +118,7 @@ pub(crate) fn build_charts(
 /// Fails with [`Error::DegenerateChart`] where the refinement ran and the chart's map still
 /// has flipped or zero-area triangles (with the refinement off, or `raw`, the paper's map is
 /// what was asked for, and it is written as it is).
-fn check_valid(component: usize, report: &ChartReport) -> Result<(), Error> {
+pub(crate) fn check_valid(component: usize, report: &ChartReport) -> Result<(), Error> {
     let Some(refine) = report.refine.as_ref().filter(|r| r.path != RefinePath::Off) else {
         return Ok(());
     };
@@ -145,7 +145,7 @@ fn check_valid(component: usize, report: &ChartReport) -> Result<(), Error> {
 /// non-decreasing and, with no cut, the mesh is unchanged. Triangles keep their numbers.
 /// Renumbers each piece's `vertices` and `triangles` into the returned mesh; returns the
 /// mesh and which triangles have UVs.
-fn assemble_charts(
+pub(crate) fn assemble_charts(
     cleaned: CleanMesh,
     components: &[Component],
     pieces: &mut [Piece],

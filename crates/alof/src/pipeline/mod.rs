@@ -13,7 +13,9 @@ mod obj;
 pub use obj::ObjArrays;
 mod seams;
 
-pub(crate) use charts::{Charts, build_charts};
+pub(crate) use chart::flatten_chart;
+pub(crate) use charts::{Charts, assemble_charts, build_charts, check_valid};
+pub(crate) use seams::{Piece, flatten_component};
 
 use std::time::{Duration, Instant};
 

@@ -1,0 +1,215 @@
+//! A texture atlas of any mesh: charts cut where the flattening would stretch too much, each
+//! flattened by the paper's method and refined (fold-free and overlap-free), then packed at
+//! one texel density onto a texel grid with padding ([`crate::layout::pack_texels`]).
+//!
+//! clean (non-manifold edges cut apart, pinched vertices split, zero-area and duplicate
+//! faces dropped: [`crate::mesh::clean`]) → components → per component: splits along creases
+//! while a part is closed, has handles, or its paper map stretches more than
+//! [`AtlasOptions::max_stretch`] ([`charts`]) → each part flattened as `alof flatten` does
+//! ([`crate::pipeline`]) → charts scaled to surface units, packed, UVs in [0, 1]² → metrics.
+//!
+//! Where [`crate::parameterize`] makes one chart per component (the paper's job, seams only
+//! where a component must be opened), [`atlas`] makes as many as the stretch bound asks for.
+
+mod charts;
+mod segment;
+
+pub use charts::{MAX_SPLIT_DEPTH, MIN_SPLIT_TRIANGLES};
+pub use segment::{LLOYD_ITERATIONS, split_by_normals};
+
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use crate::Error;
+use crate::cut::graph::EdgeGraph;
+use crate::io::RawMesh;
+use crate::layout::{PaddingCheck, TexelOptions, TexelPacking, check_texel_padding, pack_texels};
+use crate::mesh::{CleanMesh, CleanOptions, clean, split_components};
+use crate::pipeline::{
+    ChartReport, Options, Parameterization, Timings, assemble_charts, check_valid, map_figures,
+};
+
+/// Options of [`atlas`], every field with its default.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct AtlasOptions {
+    /// How each chart is flattened (default: [`Options::default`] with non-manifold edges cut
+    /// apart; its `uv_scale`, `chart_gap` and `skip_closed` are not used: every component is
+    /// charted and the packing places the charts).
+    pub flatten: Options,
+    /// A part whose paper map (aspect-corrected, before refinement) has a larger Sander L²
+    /// stretch is split (default 1.03; ≥ 1, where 1 asks for developable charts).
+    pub max_stretch: f64,
+    /// A part whose refined map has a larger Sander L∞ stretch is split, down to
+    /// [`MIN_SPLIT_TRIANGLES`] (default 2.5).
+    pub max_stretch_inf: f64,
+    /// The packing: atlas resolution (default 1024 texels), padding (default 2 texels) and
+    /// texel density (default: the largest that fits).
+    pub packing: TexelOptions,
+}
+
+impl Default for AtlasOptions {
+    fn default() -> Self {
+        let flatten = Options::default().with_clean(CleanOptions {
+            cut_nonmanifold: true,
+            ..CleanOptions::default()
+        });
+        AtlasOptions {
+            flatten,
+            max_stretch: 1.03,
+            max_stretch_inf: 2.5,
+            packing: TexelOptions::default(),
+        }
+    }
+}
+
+/// The result of [`atlas`].
+#[derive(Clone, Debug)]
+pub struct Atlas {
+    /// The map, as [`crate::parameterize`] returns one: the cleaned mesh cut along every
+    /// seam, one UV per vertex in [0, 1]² (texel coordinates over the resolution), a report
+    /// per chart, the whole map's distortion and overlap check.
+    pub map: Parameterization,
+    /// What the packing did: density, rotations, utilization.
+    pub packing: TexelPacking,
+    /// The padding and the unit square checked on the output UVs, independently of the
+    /// packer ([`check_texel_padding`]: every chart rasterized again at the resolution).
+    pub padding_check: PaddingCheck,
+    /// Splits made for the stretch bound, closed components and handles (each one seam
+    /// between two parts; the seam policy's own seams are in the charts' reports).
+    pub splits: usize,
+    /// Total 3D length of the seams (input units): the edges of the cleaned mesh that are
+    /// boundary edges of the output map but not of the cleaned mesh.
+    pub seam_length: f64,
+}
+
+/// Makes a texture atlas of a raw mesh (see the module documentation).
+///
+/// # Errors
+/// Those of [`crate::mesh::clean`]; [`Error::DegenerateChart`] where a chart still folds;
+/// [`Error::Packing`] where the charts cannot be packed at the requested density and
+/// resolution; the errors of the flattening.
+pub fn atlas(raw: &RawMesh, options: &AtlasOptions) -> Result<Atlas, Error> {
+    let s = Instant::now();
+    let cleaned = clean(raw, &options.flatten.clean)?;
+    let clean_time = s.elapsed();
+    let mut result = atlas_clean(cleaned, options)?;
+    result.map.timings.clean += clean_time;
+    Ok(result)
+}
+
+/// [`atlas`] on an already cleaned mesh.
+pub fn atlas_clean(cleaned: CleanMesh, options: &AtlasOptions) -> Result<Atlas, Error> {
+    let mut timings = Timings::default();
+    let s = Instant::now();
+    let components = split_components(&cleaned.mesh);
+    timings.clean += s.elapsed();
+    let cleaned_boundary = boundary_length(&cleaned.mesh);
+    let charted: Vec<Result<charts::ComponentCharts, Error>> = components
+        .par_iter()
+        .map(|c| {
+            charts::chart_component(
+                &c.mesh,
+                &options.flatten,
+                options.max_stretch,
+                options.max_stretch_inf,
+            )
+        })
+        .collect();
+    let mut pieces = Vec::new();
+    let mut piece_component = Vec::new();
+    let mut splits = 0;
+    for (index, c) in charted.into_iter().enumerate() {
+        let c = c.map_err(|e| match e {
+            Error::ClosedComponent {
+                n_vertices,
+                n_triangles,
+                ..
+            } => Error::ClosedComponent {
+                component: index,
+                n_vertices,
+                n_triangles,
+            },
+            e => e,
+        })?;
+        splits += c.splits;
+        for mut piece in c.pieces {
+            check_valid(index, &piece.flat.report)?;
+            timings.add(&piece.flat.timings);
+            piece.flat.report.component = index;
+            pieces.push(piece);
+            piece_component.push(index);
+        }
+    }
+    let s = Instant::now();
+    let cleaned_vertices = cleaned.mesh.n_vertices();
+    let (cleaned, triangle_has_uv) =
+        assemble_charts(cleaned, &components, &mut pieces, &piece_component);
+    let seam_vertices = cleaned.mesh.n_vertices() - cleaned_vertices;
+    let mut chart_uvs: Vec<Vec<[f64; 2]>> = pieces
+        .iter_mut()
+        .map(|p| std::mem::take(&mut p.flat.uv))
+        .collect();
+    let chart_triangles: Vec<Vec<[u32; 3]>> =
+        pieces.iter().map(|p| p.mesh.triangles.clone()).collect();
+    let packing =
+        pack_texels(&mut chart_uvs, &chart_triangles, &options.packing).map_err(Error::Packing)?;
+    drop(chart_triangles);
+    let mesh = &cleaned.mesh;
+    let mut uv = vec![[f64::NAN; 2]; mesh.n_vertices()];
+    for (piece, packed) in pieces.iter().zip(&chart_uvs) {
+        for (&v, p) in piece.vertices.iter().zip(packed) {
+            uv[v as usize] = *p;
+        }
+    }
+    drop(chart_uvs);
+    let (charts, pieces_triangles): (Vec<ChartReport>, Vec<Vec<u32>>) = pieces
+        .into_iter()
+        .map(|p| (p.flat.report, p.triangles))
+        .unzip();
+    timings.normalize += s.elapsed();
+    let s = Instant::now();
+    let (distortion, overlaps) = map_figures(mesh, &uv, &triangle_has_uv, None);
+    let seam_length = 0.5 * (boundary_length(mesh) - cleaned_boundary).max(0.0);
+    let mut chart_of_triangle = vec![u32::MAX; mesh.n_triangles()];
+    for (c, piece) in pieces_triangles.iter().enumerate() {
+        for &t in piece {
+            chart_of_triangle[t as usize] = c as u32;
+        }
+    }
+    let padding_check = check_texel_padding(
+        &uv,
+        &mesh.triangles,
+        &chart_of_triangle,
+        packing.resolution,
+        packing.padding,
+    );
+    timings.metrics += s.elapsed();
+    Ok(Atlas {
+        map: Parameterization {
+            mesh: cleaned,
+            uv,
+            triangle_has_uv,
+            charts,
+            skipped_closed: Vec::new(),
+            timings,
+            distortion,
+            overlaps,
+            seam_vertices,
+        },
+        packing,
+        padding_check,
+        splits,
+        seam_length,
+    })
+}
+
+/// Total 3D length of the boundary edges of `mesh` (input units).
+fn boundary_length(mesh: &crate::mesh::TriMesh) -> f64 {
+    let graph = EdgeGraph::new(mesh);
+    (0..graph.n_edges())
+        .filter(|&e| graph.is_boundary(e as u32))
+        .map(|e| graph.length[e])
+        .sum()
+}

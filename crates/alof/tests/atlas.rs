@@ -1,0 +1,236 @@
+//! `alof::atlas` (issue 16): any mesh in — closed, with handles, non-manifold, several parts,
+//! zero-area faces — a valid packed atlas out. Each test asserts the properties of a usable
+//! atlas (no flip, no zero-area triangle, no overlap within or between charts, the padding
+//! kept on the texel grid, every UV in [0, 1]²), not a recorded figure.
+
+use alof::io::RawMesh;
+use alof::mesh::TriMesh;
+use alof::shapes::{grid, torus, uv_sphere};
+use alof::{Atlas, AtlasOptions, Error, TexelOptions, atlas};
+
+fn raw(mesh: &TriMesh) -> RawMesh {
+    RawMesh::from_triangles(mesh.positions.clone(), &mesh.triangles)
+}
+
+/// Several meshes side by side as one (vertex numbers offset), each moved by `shift · i`
+/// along x.
+fn side_by_side(meshes: &[TriMesh], shift: f64) -> TriMesh {
+    let mut all = TriMesh {
+        positions: Vec::new(),
+        triangles: Vec::new(),
+    };
+    for (i, m) in meshes.iter().enumerate() {
+        let base = all.positions.len() as u32;
+        all.positions.extend(
+            m.positions
+                .iter()
+                .map(|p| [p[0] + shift * i as f64, p[1], p[2]]),
+        );
+        all.triangles
+            .extend(m.triangles.iter().map(|t| t.map(|v| v + base)));
+    }
+    all
+}
+
+/// Asserts what makes an atlas usable, and returns it.
+fn assert_valid(name: &str, a: Atlas) -> Atlas {
+    let d = &a.map.distortion;
+    assert_eq!(d.flipped, 0, "{name}: flipped triangles");
+    assert_eq!(d.zero_area, 0, "{name}: zero-area triangles");
+    assert_eq!(a.map.overlaps.overlapping_pairs, 0, "{name}: overlaps");
+    assert_eq!(
+        a.map.overlaps.boundary_intersections, 0,
+        "{name}: boundary intersections"
+    );
+    assert!(a.padding_check.is_ok(), "{name}: {:?}", a.padding_check);
+    assert!(
+        a.map.triangle_has_uv.iter().all(|&h| h),
+        "{name}: every triangle charted"
+    );
+    for p in &a.map.uv {
+        assert!(
+            (0.0..=1.0).contains(&p[0]) && (0.0..=1.0).contains(&p[1]),
+            "{name}: UV {p:?} outside the unit square"
+        );
+    }
+    assert_eq!(a.packing.rotations.len(), a.map.charts.len());
+    assert!(
+        a.packing.utilization > 0.0 && a.packing.utilization <= 1.0,
+        "{name}: utilization {}",
+        a.packing.utilization
+    );
+    a
+}
+
+#[test]
+fn a_flat_sheet_is_one_chart_kept_isometric() {
+    let mesh = grid(20, 10, 2.0, 1.0);
+    let a = assert_valid(
+        "sheet",
+        atlas(&raw(&mesh), &AtlasOptions::default()).unwrap(),
+    );
+    assert_eq!(a.map.charts.len(), 1);
+    assert_eq!(a.splits, 0);
+    assert!(a.seam_length == 0.0, "seams {}", a.seam_length);
+    assert!(a.map.distortion.l2 < 1.0 + 1e-9, "{}", a.map.distortion.l2);
+    // One chart at the largest density: its long side spans nearly the whole atlas.
+    assert!(a.packing.utilization > 0.4, "{}", a.packing.utilization);
+}
+
+#[test]
+fn a_sphere_is_split_into_charts_within_the_stretch_bound() {
+    let mesh = uv_sphere(1.0, 48, 24);
+    let options = AtlasOptions::default();
+    let a = assert_valid("sphere", atlas(&raw(&mesh), &options).unwrap());
+    assert!(a.map.charts.len() >= 2, "a closed surface needs a seam");
+    assert!(a.splits >= 1);
+    assert!(a.seam_length > 0.0);
+    // Every chart big enough to be split meets the bound.
+    for (i, c) in a.map.charts.iter().enumerate() {
+        if c.n_triangles >= alof::atlas::MIN_SPLIT_TRIANGLES {
+            assert!(
+                c.distortion.l2 <= options.max_stretch,
+                "chart {i}: L² {}",
+                c.distortion.l2
+            );
+        }
+    }
+    assert!(a.map.distortion.l2 <= options.max_stretch);
+}
+
+#[test]
+fn a_torus_with_its_handle_gets_a_valid_atlas() {
+    let mesh = torus(2.0, 0.7, 48, 24);
+    let a = assert_valid(
+        "torus",
+        atlas(&raw(&mesh), &AtlasOptions::default()).unwrap(),
+    );
+    assert!(a.map.charts.len() >= 2);
+}
+
+#[test]
+fn non_manifold_parts_and_zero_area_faces_are_charted() {
+    // Three sheets on one edge (non-manifold), a closed sphere, and a closed sphere with
+    // zero-area faces (a degenerate fan squashed onto a point), side by side.
+    let mut fin = grid(6, 6, 1.0, 1.0);
+    // Two more sheets hinged on the first sheet's edge y = 0 (its vertices 0..=6), one going
+    // down in z, one along −y: three faces on each hinge edge.
+    for dir in [[0.0, -1.0], [-1.0, 0.0]] {
+        let n = fin.positions.len() as u32;
+        let sheet = grid(6, 3, 1.0, 0.5);
+        fin.positions.extend(
+            sheet
+                .positions
+                .iter()
+                .map(|p| [p[0], dir[0] * p[1], dir[1] * p[1]]),
+        );
+        fin.triangles.extend(
+            sheet
+                .triangles
+                .iter()
+                // Row 0 of the sheet is the hinge: the first sheet's vertices.
+                .map(|t| t.map(|v| if v <= 6 { v } else { v + n })),
+        );
+    }
+    let mut squashed = uv_sphere(0.4, 12, 8);
+    squashed.positions[0] = squashed.positions[1];
+    let mesh = side_by_side(&[fin, uv_sphere(0.4, 12, 8), squashed], 3.0);
+    let a = assert_valid(
+        "parts",
+        atlas(&raw(&mesh), &AtlasOptions::default()).unwrap(),
+    );
+    let r = &a.map.mesh.report;
+    assert!(r.nonmanifold_edges_cut > 0, "{r:?}");
+    assert!(r.zero_area_triangles > 0, "{r:?}");
+    assert!(a.map.charts.len() >= 4);
+}
+
+#[test]
+fn the_atlas_is_deterministic() {
+    let mesh = side_by_side(&[uv_sphere(1.0, 24, 12), torus(1.0, 0.4, 24, 12)], 4.0);
+    let one = atlas(&raw(&mesh), &AtlasOptions::default()).unwrap();
+    let two = atlas(&raw(&mesh), &AtlasOptions::default()).unwrap();
+    assert_eq!(one.map.uv.len(), two.map.uv.len());
+    for (p, q) in one.map.uv.iter().zip(&two.map.uv) {
+        assert_eq!(p[0].to_bits(), q[0].to_bits());
+        assert_eq!(p[1].to_bits(), q[1].to_bits());
+    }
+}
+
+#[test]
+fn a_density_that_does_not_fit_is_an_error_naming_what_to_do() {
+    let mesh = uv_sphere(1.0, 24, 12);
+    let mut options = AtlasOptions::default();
+    options.packing = TexelOptions::default()
+        .with_resolution(64)
+        .with_texels_per_unit(Some(1000.0));
+    match atlas(&raw(&mesh), &options) {
+        Err(e @ Error::Packing(_)) => {
+            let text = e.to_string();
+            assert!(text.contains("resolution"), "{text}");
+            assert!(e.is_bad_input());
+        }
+        other => panic!(
+            "expected a packing error, got {:?}",
+            other.map(|a| a.splits)
+        ),
+    }
+}
+
+#[test]
+fn padding_is_kept_at_the_resolution_asked_for() {
+    let mesh = side_by_side(
+        &[
+            uv_sphere(1.0, 24, 12),
+            uv_sphere(0.5, 16, 8),
+            torus(1.0, 0.3, 24, 12),
+        ],
+        4.0,
+    );
+    for (resolution, padding) in [(256, 0), (512, 4), (1024, 8)] {
+        let mut options = AtlasOptions::default();
+        options.packing = TexelOptions::default()
+            .with_resolution(resolution)
+            .with_padding(padding);
+        let a = assert_valid(
+            &format!("{resolution}/{padding}"),
+            atlas(&raw(&mesh), &options).unwrap(),
+        );
+        assert_eq!(a.packing.resolution, resolution);
+        assert_eq!(a.packing.padding, padding);
+    }
+}
+
+mod common;
+
+#[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
+fn every_shared_mesh_gets_a_valid_atlas_within_the_stretch_bound() {
+    let dir = common::shared_meshes();
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n != "MANIFEST.md")
+        .collect();
+    names.sort();
+    assert!(names.len() >= 15, "the corpus: {names:?}");
+    let options = AtlasOptions::default();
+    for name in names {
+        let raw = alof::io::read_path(&dir.join(&name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let a = atlas(&raw, &options).unwrap_or_else(|e| panic!("{name}: {e}"));
+        eprintln!(
+            "{name:<22} charts {:>4} L2 {:.4} Linf {:.3} utilization {:.3} seams {:.4}",
+            a.map.charts.len(),
+            a.map.distortion.l2,
+            a.map.distortion.linf,
+            a.packing.utilization,
+            a.seam_length
+        );
+        let a = assert_valid(&name, a);
+        assert!(
+            a.map.distortion.l2 <= options.max_stretch,
+            "{name}: L² {}",
+            a.map.distortion.l2
+        );
+    }
+}
