@@ -19,6 +19,9 @@ pub struct Cli {
 pub enum Command {
     /// Parameterize a mesh file (OBJ, OFF, PLY, STL, optionally .gz) and write OBJ with UVs.
     Flatten(FlattenArgs),
+    /// Make a texture atlas of any mesh (closed, with handles, non-manifold, several parts):
+    /// charts cut where the stretch would exceed a bound, packed with padding into [0, 1]².
+    Atlas(AtlasArgs),
     /// Run the whole job on a built-in procedural mesh (a bumpy sheet with holes).
     Demo(DemoArgs),
     /// Score any UV map (OBJ with vt): distortion, charts, overlaps.
@@ -151,6 +154,14 @@ pub struct SolveArgs {
     /// `--cut off` or `--raw`; `--cut auto` cuts them open).
     #[arg(long)]
     pub skip_closed: bool,
+    /// The report and the pictures.
+    #[command(flatten)]
+    pub out: OutputArgs,
+}
+
+/// Where a run's report and pictures go (shared by `flatten`, `demo` and `atlas`).
+#[derive(Debug, Args)]
+pub struct OutputArgs {
     /// Write a JSON report (sizes, timings, eigenvalues, metrics) to this file (`-`: to
     /// standard output, the summary then goes to standard error).
     #[arg(long, value_name = "REPORT.json")]
@@ -185,6 +196,36 @@ pub struct FlattenArgs {
     /// Shared options.
     #[command(flatten)]
     pub solve: SolveArgs,
+}
+
+/// `alof atlas`.
+#[derive(Debug, Args)]
+pub struct AtlasArgs {
+    /// Input mesh: .obj, .off, .ply, .stl, each optionally .gz.
+    pub input: PathBuf,
+    /// Output OBJ (default: the input's name with `.uv.obj`, beside it).
+    #[arg(short, long, value_name = "OUT.obj")]
+    pub output: Option<PathBuf>,
+    /// Side of the square atlas in texels.
+    #[arg(long, default_value_t = 1024, value_name = "N")]
+    pub resolution: u32,
+    /// Empty texels between any two charts.
+    #[arg(long, default_value_t = 2, value_name = "PX")]
+    pub padding: u32,
+    /// Texel density (texels per unit of input length; default: the largest at which the
+    /// charts fit the atlas).
+    #[arg(long, value_name = "T")]
+    pub texels_per_unit: Option<f64>,
+    /// A part whose flattening has a larger Sander L² stretch is split (≥ 1).
+    #[arg(long, default_value_t = 1.03, value_name = "S")]
+    pub max_stretch: f64,
+    /// A part whose refined flattening has a larger Sander L∞ stretch is split (≥ 1), down
+    /// to parts of 64 triangles.
+    #[arg(long, default_value_t = 2.5, value_name = "S")]
+    pub max_stretch_inf: f64,
+    /// The report and the pictures.
+    #[command(flatten)]
+    pub out: OutputArgs,
 }
 
 /// `alof demo`.

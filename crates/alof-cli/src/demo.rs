@@ -17,7 +17,7 @@ const DEMO_SEED: u64 = 2024;
 
 /// `alof demo`.
 pub fn run(args: &DemoArgs) -> Result<()> {
-    check_run_outputs(&[], &args.output, &args.solve)?;
+    check_run_outputs(&[], &args.output, &args.solve.out)?;
     let vertices = args.vertices.max(16);
     let max_holes = bumpy_disk_max_holes(vertices);
     if args.holes > max_holes {
@@ -28,7 +28,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         ))
         .into());
     }
-    let progress = Progress::new(args.solve.quiet);
+    let progress = Progress::new(args.solve.out.quiet);
     progress.stage("building the demo mesh");
     let mesh = bumpy_disk_with_holes(vertices, args.holes, DEMO_SEED);
     let raw = RawMesh::from_triangles(mesh.positions, &mesh.triangles);

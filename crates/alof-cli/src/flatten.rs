@@ -20,9 +20,9 @@ pub fn run(args: &FlattenArgs) -> Result<()> {
     if let Some(constraints) = &args.constraints {
         inputs.push(("constraints file", constraints));
     }
-    check_run_outputs(&inputs, &output, &args.solve)?;
+    check_run_outputs(&inputs, &output, &args.solve.out)?;
 
-    let progress = Progress::new(args.solve.quiet);
+    let progress = Progress::new(args.solve.out.quiet);
     progress.stage(format!("reading {}", args.input.display()));
     let start = Instant::now();
     let raw = alof::io::read_path(&args.input)?;

@@ -16,9 +16,10 @@
 //!    pictures), [`uvmap`] (UV maps read from OBJ, and their score);
 //! 3. [`solve`] (options, the parameterization and its outputs, shared by `flatten` and
 //!    `demo`), then [`pins`] (constraints from the command line, the constrained run);
-//! 4. the commands: [`flatten`], [`demo`], [`metrics_cmd`], [`render_cmd`], [`edit`].
+//! 4. the commands: [`flatten`], [`atlas_cmd`], [`demo`], [`metrics_cmd`], [`render_cmd`], [`edit`].
 
 pub mod args;
+pub mod atlas_cmd;
 pub mod demo;
 pub mod edit;
 pub mod error;
@@ -45,6 +46,7 @@ pub fn run() -> ExitCode {
     };
     let result = match cli.command {
         Command::Flatten(args) => flatten::run(&args),
+        Command::Atlas(args) => atlas_cmd::run(&args),
         Command::Demo(args) => demo::run(&args),
         Command::Metrics(args) => metrics_cmd::run(&args),
         Command::Render(args) => render_cmd::run(&args),

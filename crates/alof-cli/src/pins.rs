@@ -127,11 +127,19 @@ pub fn run_flatten(
         .map_err(|e| cli_error(e, &format!("constraints on {name}")))?;
     let solve_time = start.elapsed();
     let result = p.to_parameterization(&map);
-    write_outputs(raw, &result, name, output, solve, progress, |write_time| {
-        let section = ConstraintsReport::new(&constraints, &map, mu, prepare_time, solve_time);
-        Report::new(name, output, raw, &result, &opts, read_time, write_time)
-            .with_constraints(section)
-    })
+    write_outputs(
+        raw,
+        &result,
+        name,
+        output,
+        &solve.out,
+        progress,
+        |write_time| {
+            let section = ConstraintsReport::new(&constraints, &map, mu, prepare_time, solve_time);
+            Report::new(name, output, raw, &result, &opts, read_time, write_time)
+                .with_constraints(section)
+        },
+    )
 }
 
 #[cfg(test)]

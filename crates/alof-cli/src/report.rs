@@ -236,6 +236,67 @@ impl From<&ChartReport> for ChartJson {
     }
 }
 
+/// The atlas of `alof atlas`: how it was split and packed, and the independent check of its
+/// padding.
+#[derive(Debug, Serialize)]
+pub struct AtlasJson {
+    /// Splits made for the stretch bounds, closed components and handles.
+    splits: usize,
+    /// Total 3D length of the seams (input units).
+    seam_length: f64,
+    /// The L² and L∞ stretch bounds a part was split against.
+    max_stretch: f64,
+    max_stretch_inf: f64,
+    /// Side of the square atlas, and padding between charts, in texels.
+    resolution: u32,
+    padding: u32,
+    /// Texels per unit of input length.
+    texels_per_unit: f64,
+    /// Rows of the atlas the charts reach.
+    rows_used: u32,
+    /// Chart UV area over the atlas area.
+    utilization: f64,
+    /// Texels of one chart closer than the padding to another's, by an independent
+    /// rasterization of the output (0 in a valid atlas).
+    padding_conflicts: usize,
+    /// UV points outside [0, 1]² (0 in a valid atlas).
+    outside_unit_square: usize,
+}
+
+impl AtlasJson {
+    /// The section of `atlas`, made with `options`.
+    pub fn new(atlas: &alof::Atlas, options: &alof::AtlasOptions) -> AtlasJson {
+        let p = &atlas.packing;
+        AtlasJson {
+            splits: atlas.splits,
+            seam_length: atlas.seam_length,
+            max_stretch: options.max_stretch,
+            max_stretch_inf: options.max_stretch_inf,
+            resolution: p.resolution,
+            padding: p.padding,
+            texels_per_unit: p.texels_per_unit,
+            rows_used: p.rows_used,
+            utilization: p.utilization,
+            padding_conflicts: atlas.padding_check.conflicting_texels,
+            outside_unit_square: atlas.padding_check.points_outside,
+        }
+    }
+
+    /// The summary's line.
+    fn line(&self) -> String {
+        format!(
+            "  atlas      {r}×{r} texels, padding {}, {:.4} texels per unit, {} rows used, utilization {:.3}; {}, seams {:.4} long (3D)\n",
+            self.padding,
+            self.texels_per_unit,
+            self.rows_used,
+            self.utilization,
+            plural(self.splits, "split"),
+            self.seam_length,
+            r = self.resolution,
+        )
+    }
+}
+
 /// What cleaning changed.
 #[derive(Debug, Serialize)]
 pub struct CleaningJson {
@@ -303,6 +364,9 @@ pub struct Report {
     /// Only with --pin / --constraints: how each chart was solved, each constraint's residual.
     #[serde(skip_serializing_if = "Option::is_none")]
     constraints: Option<ConstraintsReport>,
+    /// Only from `alof atlas`: the splits, the seams and the packing.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    atlas: Option<AtlasJson>,
     /// [`cleaning_notes`] of the run (printed as warnings, not serialized: `cleaning` has the
     /// counts).
     #[serde(skip)]
@@ -394,6 +458,7 @@ impl Report {
                 total: ms(read + t.total() + write),
             },
             constraints: None,
+            atlas: None,
             cleaning_notes: cleaning_notes(r),
             overlaps_allowed: !options.refine.prevent_overlaps,
         }
@@ -402,6 +467,12 @@ impl Report {
     /// Adds the constraints section (residuals, per-chart method, warnings).
     pub fn with_constraints(mut self, constraints: ConstraintsReport) -> Report {
         self.constraints = Some(constraints);
+        self
+    }
+
+    /// Adds the atlas section (splits, seams, packing).
+    pub fn with_atlas(mut self, atlas: AtlasJson) -> Report {
+        self.atlas = Some(atlas);
         self
     }
 
@@ -463,6 +534,35 @@ impl Report {
         if let Some(c) = &self.constraints {
             w.extend(c.warnings().iter().cloned());
         }
+        if let Some(a) = &self.atlas {
+            if a.padding_conflicts > 0 {
+                w.push(format!(
+                    "{} texels of a chart lie closer than the padding ({} texels) to another chart",
+                    a.padding_conflicts, a.padding
+                ));
+            }
+            if a.outside_unit_square > 0 {
+                w.push(format!(
+                    "{} UV points lie outside [0, 1]²",
+                    a.outside_unit_square
+                ));
+            }
+            let over = self
+                .charts
+                .iter()
+                .filter(|c| {
+                    c.distortion.l2 > a.max_stretch || c.distortion.linf > a.max_stretch_inf
+                })
+                .count();
+            if over > 0 {
+                w.push(format!(
+                    "{over} of {} charts stretch more than the bounds (L² {}, L∞ {}): too small to split further, or their seams failed",
+                    self.charts.len(),
+                    a.max_stretch,
+                    a.max_stretch_inf
+                ));
+            }
+        }
         w
     }
 
@@ -519,6 +619,9 @@ impl Report {
         );
         if let Some(line) = self.seams_line() {
             s.push_str(&line);
+        }
+        if let Some(a) = &self.atlas {
+            s.push_str(&a.line());
         }
         for (i, ch) in self.charts.iter().enumerate().take(8) {
             let _ = writeln!(

@@ -17,19 +17,19 @@ use alof::io::{ObjWithUv, RawMesh, write_obj_with_uv};
 use alof::{Energy, ObjArrays, RefineOptions};
 use alof::{Options, Parameterization, UvScale, parameterize};
 
-use crate::args::{CutArg, EnergyArg, SolveArgs, UvScaleArg};
+use crate::args::{CutArg, EnergyArg, OutputArgs, SolveArgs, UvScaleArg};
 use crate::output::{Console, Progress, check_outputs, is_stdout, png_prefix_paths, write_json};
 use crate::pictures::{title_of, uv_mesh, write_png_pair};
 use crate::report::Report;
 
 /// Checks, before any work, every file the run will write (`-o`, `--json`, both `--png`
 /// pictures) against the `inputs` and each other, and that each can be written.
-pub fn check_run_outputs(inputs: &[(&str, &Path)], output: &Path, solve: &SolveArgs) -> Result<()> {
+pub fn check_run_outputs(inputs: &[(&str, &Path)], output: &Path, out: &OutputArgs) -> Result<()> {
     let mut outputs: Vec<(&str, &Path)> = vec![("-o", output)];
-    if let Some(json) = solve.json.as_deref().filter(|p| !is_stdout(p)) {
+    if let Some(json) = out.json.as_deref().filter(|p| !is_stdout(p)) {
         outputs.push(("--json", json));
     }
-    let pictures = solve.png.as_deref().map(png_prefix_paths).transpose()?;
+    let pictures = out.png.as_deref().map(png_prefix_paths).transpose()?;
     if let Some((layout, checker)) = &pictures {
         outputs.push(("--png", layout));
         outputs.push(("--png", checker));
@@ -126,9 +126,15 @@ pub fn solve_and_write(
     ));
     let options = options(solve);
     let result = parameterize(raw, &options).with_context(|| format!("flattening {name}"))?;
-    write_outputs(raw, &result, name, output, solve, progress, |write_time| {
-        Report::new(name, output, raw, &result, &options, read_time, write_time)
-    })
+    write_outputs(
+        raw,
+        &result,
+        name,
+        output,
+        &solve.out,
+        progress,
+        |write_time| Report::new(name, output, raw, &result, &options, read_time, write_time),
+    )
 }
 
 /// Writes a run's outputs, each checked beforehand by the command: the OBJ, the pictures
@@ -139,7 +145,7 @@ pub fn write_outputs(
     result: &Parameterization,
     name: &str,
     output: &Path,
-    solve: &SolveArgs,
+    out: &OutputArgs,
     progress: &Progress,
     report: impl FnOnce(Duration) -> Report,
 ) -> Result<()> {
@@ -148,7 +154,7 @@ pub fn write_outputs(
     let map = uv_map_arrays(result);
     write_arrays(raw, &map, name, output)?;
     let write_time = start.elapsed();
-    let pictures = match &solve.png {
+    let pictures = match &out.png {
         Some(prefix) => {
             progress.stage("drawing the pictures");
             // The arrays of the OBJ just written, drawn as `alof render` draws that file.
@@ -164,11 +170,11 @@ pub fn write_outputs(
         None => Vec::new(),
     };
     let report = report(write_time);
-    if let Some(path) = &solve.json {
+    if let Some(path) = &out.json {
         write_json(path, &report)?;
     }
     progress.finish();
-    let console = Console::new(solve.quiet, solve.json.as_deref());
+    let console = Console::new(out.quiet, out.json.as_deref());
     console.warnings(&report.warnings());
     console.print(&report.summary())?;
     console.lines(&pictures)?;
