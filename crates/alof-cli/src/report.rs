@@ -261,6 +261,9 @@ pub struct AtlasJson {
     padding_conflicts: usize,
     /// UV points outside [0, 1]² (0 in a valid atlas).
     outside_unit_square: usize,
+    /// Wall-clock milliseconds of the library call (the parts are charted in parallel: the
+    /// stage times, summed over charts, add up to more).
+    wall_ms: f64,
 }
 
 impl AtlasJson {
@@ -279,19 +282,21 @@ impl AtlasJson {
             utilization: p.utilization,
             padding_conflicts: atlas.padding_check.conflicting_texels,
             outside_unit_square: atlas.padding_check.points_outside,
+            wall_ms: ms(atlas.elapsed),
         }
     }
 
     /// The summary's line.
     fn line(&self) -> String {
         format!(
-            "  atlas      {r}×{r} texels, padding {}, {:.4} texels per unit, {} rows used, utilization {:.3}; {}, seams {:.4} long (3D)\n",
+            "  atlas      {r}×{r} texels, padding {}, {:.4} texels per unit, {} rows used, utilization {:.3}; {}, seams {:.4} long (3D); made in {:.0} ms (wall; the stage times below are summed over the charts, charted in parallel)\n",
             self.padding,
             self.texels_per_unit,
             self.rows_used,
             self.utilization,
             plural(self.splits, "split"),
             self.seam_length,
+            self.wall_ms,
             r = self.resolution,
         )
     }

@@ -17,7 +17,7 @@ mod segment;
 pub use charts::{MAX_SPLIT_DEPTH, MIN_SPLIT_TRIANGLES};
 pub use segment::{LLOYD_ITERATIONS, split_by_normals};
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use rayon::prelude::*;
 
@@ -82,6 +82,9 @@ pub struct Atlas {
     /// Total 3D length of the seams (input units): the edges of the cleaned mesh that are
     /// boundary edges of the output map but not of the cleaned mesh.
     pub seam_length: f64,
+    /// Wall-clock time of the whole call. The parts are charted in parallel, so the stage
+    /// times of `map.timings` (summed over charts) add up to more than this.
+    pub elapsed: Duration,
 }
 
 /// Makes a texture atlas of a raw mesh (see the module documentation).
@@ -96,11 +99,13 @@ pub fn atlas(raw: &RawMesh, options: &AtlasOptions) -> Result<Atlas, Error> {
     let clean_time = s.elapsed();
     let mut result = atlas_clean(cleaned, options)?;
     result.map.timings.clean += clean_time;
+    result.elapsed = s.elapsed();
     Ok(result)
 }
 
 /// [`atlas`] on an already cleaned mesh.
 pub fn atlas_clean(cleaned: CleanMesh, options: &AtlasOptions) -> Result<Atlas, Error> {
+    let start = Instant::now();
     let mut timings = Timings::default();
     let s = Instant::now();
     let components = split_components(&cleaned.mesh);
@@ -202,6 +207,7 @@ pub fn atlas_clean(cleaned: CleanMesh, options: &AtlasOptions) -> Result<Atlas, 
         padding_check,
         splits,
         seam_length,
+        elapsed: start.elapsed(),
     })
 }
 

@@ -25,8 +25,9 @@ const MAX_DESCENT: u32 = 40;
 /// Factor between two densities of the descent: 0.9^40 ≈ 1.5 % of the upper bound.
 const DESCENT: f64 = 0.9;
 /// Bisection steps (on log s) after the descent: the density is then within a factor
-/// 0.9^(1/2⁷) ≈ 0.9992 of the largest feasible one the packer finds.
-const BISECTIONS: u32 = 7;
+/// 0.9^(1/2⁴) ≈ 0.9934 of the largest feasible one the packer finds (the utilization within
+/// 1.3%; each bisection is a full packing when it succeeds, 0.15–0.6 s on the shared meshes).
+const BISECTIONS: u32 = 4;
 /// The rows of the taller grid in which a fixed density that does not fit is packed again to
 /// report how many rows it needs, in units of the resolution.
 const OVERFLOW_ROWS: u32 = 16;
@@ -94,8 +95,8 @@ pub struct TexelPacking {
     pub utilization: f64,
     /// Angle each chart was turned by, radians in (−π, π] (0 for charts without points).
     pub rotations: Vec<f64>,
-    /// Densities tried (each a full packing attempt): at most 1 + 40 (descent) + 7
-    /// (bisection) = 48 with an automatic density, 1 with a fixed one.
+    /// Densities tried (each a full packing attempt): at most 1 + 40 (descent) + 4
+    /// (bisection) = 45 with an automatic density, 1 with a fixed one.
     pub tries: u32,
 }
 
@@ -737,8 +738,8 @@ fn attempt(
 /// 4. **Density.** With `texels_per_unit: Some(s)`, s is used as given. With `None`, the upper
 ///    bound is `min(resolution / sqrt(Σ areas), (resolution − 10⁻³) / longest side)`
 ///    (utilization 1; every box fits); from it, steps by a factor 0.9 down until a packing
-///    succeeds (≤ 40), then 7 bisections of log s between the last failure and the success; the
-///    packing at the largest feasible s is kept. At most 48 tries, each stopping at the first
+///    succeeds (≤ 40), then 4 bisections of log s between the last failure and the success; the
+///    packing at the largest feasible s is kept. At most 45 tries, each stopping at the first
 ///    chart that does not fit.
 ///
 /// Charts without points take no room (rotation 0). A chart's points that no triangle uses
