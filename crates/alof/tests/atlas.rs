@@ -234,3 +234,19 @@ fn every_shared_mesh_gets_a_valid_atlas_within_the_stretch_bound() {
         );
     }
 }
+
+#[test]
+fn a_bound_no_chart_can_meet_ends_in_small_valid_charts() {
+    // L² ≤ 1 exactly is out of reach for any curved chart: every part of 64 triangles or more
+    // is split, down to the size and depth bounds, and the run still ends with a valid atlas.
+    let mesh = uv_sphere(1.0, 32, 16);
+    let mut options = AtlasOptions::default();
+    options.max_stretch = 1.0;
+    let a = assert_valid("sphere at 1.0", atlas(&raw(&mesh), &options).unwrap());
+    let largest = a.map.charts.iter().map(|c| c.n_triangles).max().unwrap();
+    assert!(
+        largest < 2 * alof::atlas::MIN_SPLIT_TRIANGLES,
+        "a chart of {largest} triangles was not split"
+    );
+    assert!(a.splits < 1 << alof::atlas::MAX_SPLIT_DEPTH);
+}

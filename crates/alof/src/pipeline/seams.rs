@@ -244,6 +244,15 @@ struct Part {
     triangles: Vec<u32>,
 }
 
+/// What flattening a part gave: a chart, or (seams having cut it apart) the cut part, to be
+/// charted part by part, with the time spent.
+// One value per flattening, moved once: the size difference of the variants costs nothing.
+#[allow(clippy::large_enum_variant)]
+enum Flattened {
+    Chart(Piece),
+    Apart(Part, Timings),
+}
+
 /// A [`Part`] or a [`Piece`]'s mesh and numbering, borrowed (what a split reads).
 #[derive(Clone, Copy)]
 struct PartRef<'a> {
@@ -275,35 +284,34 @@ impl Seamer<'_> {
         let mut opts = options.clone();
         opts.refine.untangle = options.refine.untangle && depth == 0;
         let splittable = |n_triangles: usize| depth < MAX_SPLIT_DEPTH && n_triangles >= 2;
-        let flattened = self.flatten_piece(part, &opts, first);
-        // Seams between the same two loops cut a piece in two or more: each is a chart of its
-        // own (flattened together, their maps lie anywhere relative to one another).
-        if let Ok(piece) = &flattened {
-            let pieces = split_components(&piece.mesh);
-            if pieces.len() > 1 {
+        let flattened = match self.flatten_piece(part, &opts, first) {
+            // Seams cut the piece apart (see `falls_apart`): each part is charted on its own.
+            Ok(Flattened::Apart(apart, spent)) => {
                 let mut all = Vec::new();
-                for c in pieces {
+                for c in split_components(&apart.mesh) {
                     let part = Part {
                         vertices: c
                             .vertices
                             .iter()
-                            .map(|&v| piece.vertices[v as usize])
+                            .map(|&v| apart.vertices[v as usize])
                             .collect(),
                         triangles: c
                             .triangles
                             .iter()
-                            .map(|&t| piece.triangles[t as usize])
+                            .map(|&t| apart.triangles[t as usize])
                             .collect(),
                         mesh: c.mesh,
                     };
                     all.append(&mut self.flatten_or_split(part, None, depth + 1)?);
                 }
-                if let (Some(first), Ok(piece)) = (all.first_mut(), &flattened) {
-                    first.flat.timings.add(&piece.flat.timings);
+                if let Some(first) = all.first_mut() {
+                    first.flat.timings.add(&spent);
                 }
                 return Ok(all);
             }
-        }
+            Ok(Flattened::Chart(piece)) => Ok(piece),
+            Err(e) => Err(e),
+        };
         let parent = match flattened {
             Ok(piece) if shippable(&piece, options) || !splittable(piece.mesh.n_triangles()) => {
                 return Ok(vec![piece]);
@@ -401,9 +409,12 @@ impl Seamer<'_> {
         part: Part,
         options: &Options,
         first: Option<FlatChart>,
-    ) -> Result<Piece, Error> {
+    ) -> Result<Flattened, Error> {
         let keep_b = self.keep_b;
-        let mut piece = self.flatten_piece_fold_free(part, options, first)?;
+        let mut piece = match self.flatten_piece_fold_free(part, options, first)? {
+            Flattened::Chart(piece) => piece,
+            apart => return Ok(apart),
+        };
         for _ in 0..MAX_OVERLAP_SEAMS {
             let Some(target) = overlap_region(&piece, options) else {
                 break;
@@ -424,6 +435,9 @@ impl Seamer<'_> {
                 break;
             }
             let (seamed, vertices) = cut_piece(mesh, &piece.vertices, &piece_graph, &seam);
+            if falls_apart(&seamed) {
+                break;
+            }
             let mut flat = flatten_chart(&seamed, options, keep_b)?;
             let before = overlap_count(&piece.flat.report);
             flat.timings.add(&piece.flat.timings);
@@ -441,7 +455,7 @@ impl Seamer<'_> {
                 flat,
             };
         }
-        Ok(piece)
+        Ok(Flattened::Chart(piece))
     }
 }
 
@@ -481,6 +495,15 @@ fn cut_piece(
         .map(|&v| vertices[v as usize])
         .collect();
     (seamed.mesh, origin)
+}
+
+/// Whether a piece cut along a seam falls into two or more pieces (the seam joins two loops
+/// that another seam joins already). Its parts are never flattened together: one map of
+/// disjoint pieces places them anywhere relative to one another (1e7 units apart on
+/// `motorBike.obj.gz`, whose overlap check then took 38 s); a seam for overlaps that would do
+/// it is not cut, and the fold-free seams' parts are charted one by one.
+fn falls_apart(mesh: &TriMesh) -> bool {
+    split_components(mesh).len() > 1
 }
 
 /// Overlapping triangle pairs plus boundary intersections of a chart's final map.
@@ -524,7 +547,7 @@ impl Seamer<'_> {
         part: Part,
         options: &Options,
         mut first: Option<FlatChart>,
-    ) -> Result<Piece, Error> {
+    ) -> Result<Flattened, Error> {
         let keep_b = self.keep_b;
         let Part {
             mut mesh,
@@ -543,12 +566,12 @@ impl Seamer<'_> {
             timings.add(&flat.timings);
             if retries == MAX_RETRIES || !refinement_failed(&flat.report) {
                 flat.timings = timings;
-                return Ok(Piece {
+                return Ok(Flattened::Chart(Piece {
                     vertices,
                     triangles,
                     mesh,
                     flat,
-                });
+                }));
             }
             // Seams from where the Tutte start collapses, while it does; one from the farthest
             // vertex where it does not (but the map failed all the same).
@@ -570,9 +593,20 @@ impl Seamer<'_> {
                 if placed.is_none() {
                     break;
                 }
+                let (seamed, seamed_vertices) = cut_piece(&mesh, &vertices, &piece_graph, &seam);
                 mark_seam(&piece_graph, &seam, &vertices, self.graph, self.cut);
-                (mesh, vertices) = cut_piece(&mesh, &vertices, &piece_graph, &seam);
                 self.report.seam_paths += 1;
+                if falls_apart(&seamed) {
+                    // A second seam between the same two loops: the parts are charted one by
+                    // one, never flattened together.
+                    let part = Part {
+                        mesh: seamed,
+                        vertices: seamed_vertices,
+                        triangles,
+                    };
+                    return Ok(Flattened::Apart(part, timings));
+                }
+                (mesh, vertices) = (seamed, seamed_vertices);
                 added += 1;
                 if !collapsing {
                     break;
@@ -585,12 +619,12 @@ impl Seamer<'_> {
                     timings.add(&flat.timings);
                 }
                 flat.timings = timings;
-                return Ok(Piece {
+                return Ok(Flattened::Chart(Piece {
                     vertices,
                     triangles,
                     mesh,
                     flat,
-                });
+                }));
             }
             retries += 1;
         }
