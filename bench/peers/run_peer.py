@@ -11,7 +11,9 @@ texture coordinates (`vt`, written with full precision) and the input's faces in
 order as `f v/vt` (one `vt` per face corner where the method stores UVs per corner). The score
 is computed by `alof metrics` code, not here.
 
-Prints exactly one JSON line on stdout: {"method", "seconds", "error"}; `seconds` is the
+Prints exactly one JSON line on stdout: {"method", "seconds", "error"} (xatlas adds "atlas":
+{"width", "height", "utilization", "charts", "atlases", "texels_per_unit"}, xatlas's own
+figures; its UVs are divided by width and height); `seconds` is the
 in-process time of the method alone (no file I/O, no interpreter start-up, no module import),
 `error` is null or a message. The exit code is 0 when the JSON line says what happened (also
 for an error of the method), non-zero only if this script itself broke. The caller enforces
@@ -31,7 +33,8 @@ Methods (each module is imported only when needed):
                      from a harmonic start as in libigl's tutorial 710: the igl-harmonic map,
                      or the uniform-weight (Tutte) harmonic map when that one has flipped
                      triangles; the time includes the start.
-  xatlas             xatlas.parametrize with default options (charts + packing).
+  xatlas             xatlas with default options (charts + packing): the calls of
+                     xatlas.parametrize, through xatlas.Atlas to read its figures.
   blender-angle      bpy.ops.uv.unwrap(method='ANGLE_BASED'), other options at their defaults
   blender-conformal  ... method='CONFORMAL'
   blender-minstretch ... method='MINIMUM_STRETCH' (Blender >= 4.3)
@@ -270,19 +273,37 @@ def run_igl(method, verts, faces):
 
 
 def run_xatlas(verts, faces):
+    """xatlas with default options, through the binding's Atlas class: exactly what
+    xatlas.parametrize does (Atlas(), add_mesh, generate() with default ChartOptions and
+    PackOptions, atlas[0]), timed over the same calls, plus the atlas's own figures.
+
+    The binding returns UVs divided by the atlas's width and height (each in [0, 1]); the
+    returned `atlas` dict gives width and height (texels), xatlas's own utilization (texels
+    covered by charts / (width * height)), chart count, atlas count and texels per unit."""
     import numpy as np
     import xatlas
 
     pos = np.ascontiguousarray(verts, dtype=np.float32)
     idx = np.ascontiguousarray(faces, dtype=np.uint32)
     t = time.perf_counter()
-    vmapping, indices, uvs = xatlas.parametrize(pos, idx)
+    atlas = xatlas.Atlas()
+    atlas.add_mesh(pos, idx)
+    atlas.generate()
+    vmapping, indices, uvs = atlas[0]
     seconds = time.perf_counter() - t
+    info = {
+        "width": int(atlas.width),
+        "height": int(atlas.height),
+        "utilization": float(atlas.utilization),
+        "charts": int(atlas.chart_count),
+        "atlases": int(atlas.atlas_count),
+        "texels_per_unit": float(atlas.texels_per_unit),
+    }
     indices = np.asarray(indices, dtype=np.int64).reshape(-1, 3)
     if len(indices) != len(faces):
         raise PeerError(f"xatlas returned {len(indices)} faces for {len(faces)}")
     out_faces = np.asarray(vmapping, dtype=np.int64)[indices]
-    return np.asarray(uvs, dtype=np.float64), out_faces, indices, seconds
+    return np.asarray(uvs, dtype=np.float64), out_faces, indices, seconds, info
 
 
 # ---------------------------------------------------------------- Blender
@@ -344,7 +365,8 @@ def versions():
     return out
 
 
-def run(method, src, dst):
+def run(method, src, dst, extra):
+    """Runs the method; returns its seconds and puts method-specific figures into `extra`."""
     verts, faces = read_obj(src)
     if len(faces) == 0:
         raise PeerError("the input has no face")
@@ -353,8 +375,9 @@ def run(method, src, dst):
         uv, seconds = run_igl(method, verts, faces)
         write_obj(dst, verts, uv, faces, faces, comment)
     elif method == "xatlas":
-        uv, out_faces, face_uv, seconds = run_xatlas(verts, faces)
+        uv, out_faces, face_uv, seconds, info = run_xatlas(verts, faces)
         write_obj(dst, verts, uv, out_faces, face_uv, comment)
+        extra["atlas"] = info
     elif method in BLENDER_METHODS:
         uv, out_faces, face_uv, seconds = run_blender(method, verts, faces)
         write_obj(dst, verts, uv, out_faces, face_uv, comment)
@@ -371,9 +394,9 @@ def main(argv):
         print(__doc__, file=sys.stderr)
         return 2
     method, src, dst = argv[1:]
-    seconds, error = None, None
+    seconds, error, extra = None, None, {}
     try:
-        seconds = run(method, src, dst)
+        seconds = run(method, src, dst, extra)
     except ImportError as e:
         error = f"not installed: {e} (run bench/peers/install.sh)"
     except PeerError as e:
@@ -382,7 +405,7 @@ def main(argv):
         traceback.print_exc(file=sys.stderr)
         error = f"crashed: {type(e).__name__}: {e}"
     sys.stdout.flush()
-    print(json.dumps({"method": method, "seconds": seconds, "error": error}))
+    print(json.dumps({"method": method, "seconds": seconds, "error": error, **extra}))
     return 0
 
 

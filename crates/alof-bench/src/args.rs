@@ -31,6 +31,9 @@ pub enum Command {
     BenchPeers(BenchPeersArgs),
     /// Time the editor's drag round trip (solve, serialisation, HTTP over loopback).
     BenchEdit(BenchEditArgs),
+    /// Run `alof atlas` and xatlas on the same meshes (whole: closed parts too), score both
+    /// alike; write one table.
+    BenchAtlas(BenchAtlasArgs),
 }
 
 /// `alof-bench bench`.
@@ -97,6 +100,35 @@ pub struct BenchPeersArgs {
     pub work: PathBuf,
     /// Time cap per peer run in seconds (the process is killed past it).
     #[arg(long, default_value_t = 120.0)]
+    pub timeout: f64,
+    /// Python of the peers' virtual environment (made by bench/peers/install.sh).
+    #[arg(long, default_value = "bench/peers/.venv/bin/python")]
+    pub python: PathBuf,
+    /// The peers' driver script.
+    #[arg(long, default_value = "bench/peers/run_peer.py")]
+    pub script: PathBuf,
+}
+
+/// `alof-bench bench-atlas`.
+#[derive(Debug, Args)]
+pub struct BenchAtlasArgs {
+    /// Folder of mesh files (every .obj/.off/.ply/.stl[.gz] in it, each taken whole).
+    #[arg(long, value_name = "DIR", default_value = "../shared/meshes")]
+    pub meshes: PathBuf,
+    /// Only these mesh files (names in the folder), comma-separated.
+    #[arg(long, value_delimiter = ',')]
+    pub only: Vec<String>,
+    /// Methods to run, comma-separated: alof, xatlas.
+    #[arg(long, value_delimiter = ',', default_value = "alof,xatlas")]
+    pub methods: Vec<String>,
+    /// Where to write the table.
+    #[arg(long, default_value = "BENCHMARKS-atlas.md")]
+    pub out: PathBuf,
+    /// Folder for the input and output OBJ files of every run.
+    #[arg(long, value_name = "DIR", default_value = "bench-out/atlas")]
+    pub work: PathBuf,
+    /// Time cap per Python (xatlas) run in seconds (the process is killed past it).
+    #[arg(long, default_value_t = 600.0)]
     pub timeout: f64,
     /// Python of the peers' virtual environment (made by bench/peers/install.sh).
     #[arg(long, default_value = "bench/peers/.venv/bin/python")]

@@ -94,14 +94,15 @@ struct Row {
     note: String,
 }
 
-/// The JSON line of `run_peer.py`.
+/// The JSON line of `run_peer.py` (the fields every method prints).
 #[derive(Debug, Deserialize)]
 struct PeerLine {
     seconds: Option<f64>,
     error: Option<String>,
 }
 
-fn file_name(path: &Path) -> String {
+/// The file name of `path` (the whole path if it has none).
+pub(crate) fn file_name(path: &Path) -> String {
     path.file_name().map_or_else(
         || path.display().to_string(),
         |n| n.to_string_lossy().into_owned(),
@@ -193,7 +194,7 @@ fn prepare(path: &Path) -> Result<Prepared, String> {
 }
 
 /// Writes a triangle mesh as OBJ, with UVs when given.
-fn write_mesh(
+pub(crate) fn write_mesh(
     path: &Path,
     comment: &str,
     positions: &[[f64; 3]],
@@ -214,7 +215,8 @@ fn write_mesh(
     .with_context(|| format!("writing {}", path.display()))
 }
 
-fn triangles_of(raw: &RawMesh) -> Vec<[u32; 3]> {
+/// The faces of a triangle mesh as triangles.
+pub(crate) fn triangles_of(raw: &RawMesh) -> Vec<[u32; 3]> {
     raw.face_indices
         .chunks_exact(3)
         .map(|c| [c[0], c[1], c[2]])
@@ -222,7 +224,7 @@ fn triangles_of(raw: &RawMesh) -> Vec<[u32; 3]> {
 }
 
 /// A panic message, for rows of methods that crashed in-process.
-fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
+pub(crate) fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
     p.downcast_ref::<&str>()
         .map(|s| s.to_string())
         .or_else(|| p.downcast_ref::<String>().cloned())
@@ -327,6 +329,35 @@ fn run_python(
     out: &Path,
     log: &Path,
 ) -> Result<f64, String> {
+    let peer = PythonPeer {
+        python: &args.python,
+        script: &args.script,
+        timeout: args.timeout,
+    };
+    run_python_line(&peer, method, input, out, log).map(|(seconds, _)| seconds)
+}
+
+/// How to start `run_peer.py`.
+pub(crate) struct PythonPeer<'a> {
+    /// Python of the peers' virtual environment.
+    pub python: &'a Path,
+    /// The driver script, `bench/peers/run_peer.py`.
+    pub script: &'a Path,
+    /// Time cap of one run in seconds (wall time of the process; killed past it).
+    pub timeout: f64,
+}
+
+/// `run_peer.py METHOD INPUT OUT` in its own process with a time cap; stdout and stderr go to
+/// `log` with the extensions `stdout` and `stderr`. Returns the seconds the script measured
+/// and its whole JSON line (methods add their own fields), or the error: the method's, a
+/// timeout, a crash, a missing install.
+pub(crate) fn run_python_line(
+    args: &PythonPeer<'_>,
+    method: &str,
+    input: &Path,
+    out: &Path,
+    log: &Path,
+) -> Result<(f64, serde_json::Value), String> {
     if !args.python.exists() {
         return Err(format!(
             "not installed: {} missing (run bench/peers/install.sh)",
@@ -338,8 +369,8 @@ fn run_python(
     let stdout = fs::File::create(&stdout_path).map_err(|e| format!("log file: {e}"))?;
     let stderr = fs::File::create(&stderr_path).map_err(|e| format!("log file: {e}"))?;
     let _ = fs::remove_file(out);
-    let mut child = Process::new(&args.python)
-        .arg(&args.script)
+    let mut child = Process::new(args.python)
+        .arg(args.script)
         .arg(method)
         .arg(input)
         .arg(out)
@@ -363,18 +394,25 @@ fn run_python(
         }
     };
     let text = fs::read_to_string(&stdout_path).unwrap_or_default();
-    let line = text
-        .lines()
-        .rev()
-        .find_map(|l| serde_json::from_str::<PeerLine>(l.trim()).ok());
+    let line = text.lines().rev().find_map(|l| {
+        let value = serde_json::from_str::<serde_json::Value>(l.trim()).ok()?;
+        let fields = serde_json::from_value::<PeerLine>(value.clone()).ok()?;
+        Some((fields, value))
+    });
     match line {
-        Some(PeerLine {
-            error: Some(error), ..
-        }) => Err(error),
-        Some(PeerLine {
-            seconds: Some(s),
-            error: None,
-        }) => Ok(s),
+        Some((
+            PeerLine {
+                error: Some(error), ..
+            },
+            _,
+        )) => Err(error),
+        Some((
+            PeerLine {
+                seconds: Some(s),
+                error: None,
+            },
+            value,
+        )) => Ok((s, value)),
         _ => {
             let err = fs::read_to_string(&stderr_path).unwrap_or_default();
             let last = err
@@ -389,11 +427,16 @@ fn run_python(
 
 /// Versions of the Python peers, as `run_peer.py versions` reports them.
 fn peer_versions(args: &BenchPeersArgs) -> String {
-    if !args.python.exists() {
+    python_versions(&args.python, &args.script)
+}
+
+/// Versions of the Python peers, as `run_peer.py versions` reports them (one JSON line).
+pub(crate) fn python_versions(python: &Path, script: &Path) -> String {
+    if !python.exists() {
         return "Python peers not installed".into();
     }
-    Process::new(&args.python)
-        .arg(&args.script)
+    Process::new(python)
+        .arg(script)
         .arg("versions")
         .output()
         .ok()
@@ -420,21 +463,7 @@ pub fn run(args: &BenchPeersArgs) -> Result<()> {
         return Err(BadInput("--timeout must be a positive number of seconds".into()).into());
     }
     check_output_path(&args.out)?;
-    let mut files: Vec<PathBuf> = fs::read_dir(&args.meshes)
-        .map_err(|e| {
-            BadInput(format!(
-                "reading the mesh folder {}: {e}",
-                args.meshes.display()
-            ))
-        })?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| alof::io::format_from_path(p).is_some())
-        .filter(|p| args.only.is_empty() || args.only.contains(&file_name(p)))
-        .collect();
-    files.sort();
-    if files.is_empty() {
-        return Err(BadInput(format!("no mesh file in {}", args.meshes.display())).into());
-    }
+    let files = mesh_files(&args.meshes, &args.only)?;
     fs::create_dir_all(&args.work).with_context(|| format!("creating {}", args.work.display()))?;
 
     let mut rows: Vec<Row> = Vec::new();
@@ -537,7 +566,24 @@ pub fn run(args: &BenchPeersArgs) -> Result<()> {
     Ok(())
 }
 
-fn fmt_stretch(x: f64, digits: usize) -> String {
+/// The mesh files of a folder (every file alof can read), sorted by name; with `only`, just
+/// those names. None is bad input.
+pub(crate) fn mesh_files(meshes: &Path, only: &[String]) -> Result<Vec<PathBuf>> {
+    let mut files: Vec<PathBuf> = fs::read_dir(meshes)
+        .map_err(|e| BadInput(format!("reading the mesh folder {}: {e}", meshes.display())))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| alof::io::format_from_path(p).is_some())
+        .filter(|p| only.is_empty() || only.contains(&file_name(p)))
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        return Err(BadInput(format!("no mesh file in {}", meshes.display())).into());
+    }
+    Ok(files)
+}
+
+/// A stretch figure with `digits` decimals, "∞" when infinite or not a number.
+pub(crate) fn fmt_stretch(x: f64, digits: usize) -> String {
     if x.is_finite() {
         format!("{x:.digits$}")
     } else {

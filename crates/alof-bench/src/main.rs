@@ -5,12 +5,14 @@
 //!   in a child process (`alof-bench bench-case`, hidden) so that its peak memory is its own;
 //! * `bench-pins`: preparing and updating pinned solves (the real-time constraints);
 //! * `bench-edit`: the editor's drag round trip over loopback, against the real server;
-//! * `bench-peers`: alof and other UV unwrappers on the same meshes, scored alike.
+//! * `bench-peers`: alof and other UV unwrappers on the same meshes, scored alike;
+//! * `bench-atlas`: `alof atlas` and xatlas on the same whole meshes, scored alike.
 //!
 //! Exit codes as `alof`'s: 0 success, 1 bad input, 2 internal failure.
 
 mod args;
 mod bench;
+mod bench_atlas;
 mod bench_edit;
 mod bench_peers;
 mod bench_pins;
@@ -33,6 +35,7 @@ fn main() -> ExitCode {
         Command::BenchPins(args) => bench_pins::run(&args),
         Command::BenchPeers(args) => bench_peers::run(&args),
         Command::BenchEdit(args) => bench_edit::run(&args),
+        Command::BenchAtlas(args) => bench_atlas::run(&args),
     };
     finish("alof-bench", result)
 }
