@@ -159,7 +159,9 @@ pub use atlas::{Atlas, AtlasOptions, atlas};
 pub use constraints::{ConstraintError, Constraints, Parameterizer, Warning};
 pub use cut::{CutMode, CutReport};
 pub use error::Error;
-pub use layout::{PaddingCheck, TexelError, TexelOptions, TexelPacking};
+pub use layout::{
+    PaddingCheck, TexelError, TexelOptions, TexelPacking, check_texel_padding, pack_texels,
+};
 pub use mesh::{CleanMesh, CleanOptions, CleanReport, TriMesh, clean};
 pub use metrics::{Distortion, OverlapReport, distortion};
 pub use pipeline::{

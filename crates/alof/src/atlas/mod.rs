@@ -1,12 +1,12 @@
 //! A texture atlas of any mesh: charts cut where the flattening would stretch too much, each
 //! flattened by the paper's method and refined (fold-free and overlap-free), then packed at
-//! one texel density onto a texel grid with padding ([`crate::layout::pack_texels`]).
+//! one texel density onto a texel grid with padding (`layout::pack_texels`, re-exported as [`crate::TexelOptions`] and its kin).
 //!
 //! clean (non-manifold edges cut apart, pinched vertices split, zero-area and duplicate
 //! faces dropped: [`crate::mesh::clean`]) → components → per component: splits along creases
 //! while a part is closed, has handles, or its paper map stretches more than
-//! [`AtlasOptions::max_stretch`] ([`charts`]) → each part flattened as `alof flatten` does
-//! ([`crate::pipeline`]) → charts scaled to surface units, packed, UVs in [0, 1]² → metrics.
+//! [`AtlasOptions::max_stretch`] (`atlas/charts.rs`) → each part flattened as `alof flatten` does
+//! (the seam policy of [`crate::parameterize`]) → charts scaled to surface units, packed, UVs in [0, 1]² → metrics.
 //!
 //! Where [`crate::parameterize`] makes one chart per component (the paper's job, seams only
 //! where a component must be opened), [`atlas`] makes as many as the stretch bound asks for.
@@ -15,7 +15,7 @@ mod charts;
 mod segment;
 
 pub use charts::{MAX_SPLIT_DEPTH, MIN_SPLIT_TRIANGLES};
-pub use segment::{LLOYD_ITERATIONS, split_by_normals};
+pub use segment::{LLOYD_ITERATIONS, SMOOTHING_ROUNDS, split_by_normals};
 
 use std::time::{Duration, Instant};
 

@@ -727,7 +727,7 @@ fn attempt(
 ///    than a texel mark what they cross. The chart is centred in a texel box of sides
 ///    ⌈s·w + 4δ⌉ × ⌈s·h + 4δ⌉ (w × h its rectangle, δ = 1e-7 texels).
 /// 2. **Orientations.** Each chart is first turned about its centroid to its minimum-area
-///    rectangle (convex hull, rotating calipers: [`super::pack`]); its box is then tried in
+///    rectangle (convex hull, rotating calipers: `layout::pack`); its box is then tried in
 ///    4 exact quarter turns (x, y) ↦ (h − y, x), whose footprints are the turned bitmaps.
 /// 3. **Placement.** Charts by decreasing area (ties by index). Each is tried in every
 ///    orientation at every column x, at the lowest y where its raw footprint meets none of the
