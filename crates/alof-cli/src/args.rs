@@ -206,10 +206,10 @@ pub struct AtlasArgs {
     /// Output OBJ (default: the input's name with `.uv.obj`, beside it).
     #[arg(short, long, value_name = "OUT.obj")]
     pub output: Option<PathBuf>,
-    /// Side of the square atlas in texels.
+    /// Side of the square atlas in texels (16 to 8192).
     #[arg(long, default_value_t = 1024, value_name = "N")]
     pub resolution: u32,
-    /// Empty texels between any two charts.
+    /// Empty texels between any two charts (at most 64).
     #[arg(long, default_value_t = 2, value_name = "PX")]
     pub padding: u32,
     /// Texel density (texels per unit of input length; default: the largest at which the
@@ -219,8 +219,8 @@ pub struct AtlasArgs {
     /// A part whose flattening has a larger Sander L² stretch is split (≥ 1).
     #[arg(long, default_value_t = 1.03, value_name = "S")]
     pub max_stretch: f64,
-    /// A part whose refined flattening has a larger Sander L∞ stretch is split (≥ 1), down
-    /// to parts of 64 triangles.
+    /// A part whose paper map fails the L² bound and whose refined map has a larger Sander
+    /// L∞ stretch is split (≥ 1), down to parts of 64 triangles.
     #[arg(long, default_value_t = 2.5, value_name = "S")]
     pub max_stretch_inf: f64,
     /// The report and the pictures.

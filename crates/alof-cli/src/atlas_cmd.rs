@@ -33,18 +33,20 @@ pub fn options(args: &AtlasArgs) -> Result<AtlasOptions> {
             "give a stretch of 1 or more (2.5 by default)",
         ));
     }
-    if !(16..=32768).contains(&args.resolution) {
+    // The packer and the padding check hold a few bytes per texel and scan a (2·padding + 1)
+    // window: 8192² texels and a padding of 64 keep both within seconds and ~1.3 GB.
+    if !(16..=8192).contains(&args.resolution) {
         return Err(bad(
             "--resolution",
             args.resolution.to_string(),
-            "give an atlas side from 16 to 32768 texels",
+            "give an atlas side from 16 to 8192 texels",
         ));
     }
-    if args.padding >= args.resolution / 4 {
+    if args.padding > 64 || args.padding >= args.resolution / 4 {
         return Err(bad(
             "--padding",
             args.padding.to_string(),
-            "give fewer texels than a quarter of --resolution",
+            "give at most 64 texels, and fewer than a quarter of --resolution",
         ));
     }
     if let Some(t) = args.texels_per_unit

@@ -261,6 +261,9 @@ pub struct AtlasJson {
     padding_conflicts: usize,
     /// UV points outside [0, 1]² (0 in a valid atlas).
     outside_unit_square: usize,
+    /// Triangles the padding check could not rasterize (a non-finite UV, no chart; 0 in a
+    /// valid atlas).
+    unchecked_triangles: usize,
     /// Wall-clock milliseconds of the library call (the parts are charted in parallel: the
     /// stage times, summed over charts, add up to more).
     wall_ms: f64,
@@ -282,6 +285,7 @@ impl AtlasJson {
             utilization: p.utilization,
             padding_conflicts: atlas.padding_check.conflicting_texels,
             outside_unit_square: atlas.padding_check.points_outside,
+            unchecked_triangles: atlas.padding_check.invalid_triangles,
             wall_ms: ms(atlas.elapsed),
         }
     }
@@ -546,6 +550,12 @@ impl Report {
                     a.padding_conflicts, a.padding
                 ));
             }
+            if a.unchecked_triangles > 0 {
+                w.push(format!(
+                    "{} triangles could not be checked for the padding (a non-finite UV)",
+                    a.unchecked_triangles
+                ));
+            }
             if a.outside_unit_square > 0 {
                 w.push(format!(
                     "{} UV points lie outside [0, 1]²",
@@ -622,11 +632,15 @@ impl Report {
             self.charts.len(),
             plural(loops, "boundary loop")
         );
-        if let Some(line) = self.seams_line() {
-            s.push_str(&line);
-        }
-        if let Some(a) = &self.atlas {
-            s.push_str(&a.line());
+        // An atlas's line gives its seams (the seam policy's per-part reports of one component
+        // would be summed wrongly by the flatten line).
+        match &self.atlas {
+            Some(a) => s.push_str(&a.line()),
+            None => {
+                if let Some(line) = self.seams_line() {
+                    s.push_str(&line);
+                }
+            }
         }
         for (i, ch) in self.charts.iter().enumerate().take(8) {
             let _ = writeln!(

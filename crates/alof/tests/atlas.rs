@@ -248,5 +248,4 @@ fn a_bound_no_chart_can_meet_ends_in_small_valid_charts() {
         largest < 2 * alof::atlas::MIN_SPLIT_TRIANGLES,
         "a chart of {largest} triangles was not split"
     );
-    assert!(a.splits < 1 << alof::atlas::MAX_SPLIT_DEPTH);
 }

@@ -1,19 +1,23 @@
 //! An atlas's charts: each connected component split where its flattening would stretch more
-//! than the bound, then each part flattened as `alof flatten` flattens a component.
+//! than the bounds, then each part flattened as `alof flatten` flattens a component.
 //!
 //! A part (at first the whole component) is split in two along its creases
 //! ([`super::segment::split_by_normals`]; [`crate::cut::bisect`] where its normals do not
-//! split it) when it
-//! - is closed or has handles (no planar map of it is one-to-one), or
-//! - has a paper map (§3, aspect-corrected, not refined: the cheap test) that folds, overlaps
-//!   itself or has an L² stretch above [`super::AtlasOptions::max_stretch`],
+//! split it) when
+//! - it is closed or has handles (no planar map of it is one-to-one), or its normals agree less
+//!   than [`MIN_NORMAL_AGREEMENT`] (no test is run then), or
+//! - its paper map (§3, aspect-corrected, not refined: the cheap test) folds, overlaps itself or
+//!   has an L² stretch above [`super::AtlasOptions::max_stretch`], and, for a part of at most
+//!   [`MAX_REFINED_TEST_TRIANGLES`], its refined map still exceeds that L² or
+//!   [`super::AtlasOptions::max_stretch_inf`] (a refined map that passes is the chart), or
+//! - its paper map or its refined map cannot be made (an error, where a split is possible),
 //!
-//! and each side (each connected piece of it) is treated the same way, at most
-//! [`MAX_SPLIT_DEPTH`] splits deep and never below [`MIN_SPLIT_TRIANGLES`] triangles. A part
-//! that passes is flattened by [`crate::pipeline`]'s seam policy with the refinement on, which
-//! lowers the energy of the tested map (so the bound holds for the output as well, up to the
-//! refinement's choice of L∞ over L²) and makes it fold-free and overlap-free, adding its own
-//! seams or splits only where the refinement fails.
+//! and each resulting piece is treated the same way, at most [`MAX_SPLIT_DEPTH`] splits deep
+//! and, for the stretch, never below [`MIN_SPLIT_TRIANGLES`] triangles. A part whose paper map
+//! passes is flattened by [`crate::parameterize`]'s seam policy with the refinement on, which
+//! makes it fold-free and overlap-free (adding its own seams or splits only where the
+//! refinement fails) and lowers the energy of the tested map; its L∞ is not tested (a few
+//! sliver triangles give a near-isometric chart a high L∞ that no split would lower).
 
 use rayon::prelude::*;
 
@@ -26,12 +30,13 @@ use crate::mesh::{TriMesh, split_components};
 use crate::pipeline::{ChartReport, Options, Piece, Timings, flatten_chart, flatten_component};
 use crate::refine::RefineMode;
 
-/// How deep splits may nest: at most 2^12 parts per component from the splits alone.
+/// How deep splits may nest (each split makes pieces of fewer triangles; the fallback bisection
+/// may give more than two).
 pub const MAX_SPLIT_DEPTH: usize = 12;
 
-/// A part with fewer triangles is not split for its stretch (only where it is closed or has
-/// handles, which the seam policy opens): below that, seams cost more texture space and
-/// border texels than the stretch they save.
+/// A part with fewer triangles is not split for its stretch (it still is where it is closed or
+/// has handles): below that, seams cost more texture space and border texels than the stretch
+/// they save.
 pub const MIN_SPLIT_TRIANGLES: usize = 64;
 
 /// A part whose paper map fails the bound is refined to see whether the refined map passes
@@ -144,7 +149,15 @@ impl Charter<'_> {
                 }
                 return self.flatten(&part, spent);
             }
-            Err(e) => return Err(e),
+            // No map of the whole (a numerical failure): its pieces may have one.
+            Err(e) => {
+                if splittable {
+                    if let Some(charts) = self.split(&part, &graph, depth, spent)? {
+                        return Ok(charts);
+                    }
+                }
+                return Err(e);
+            }
         }
         // The paper's map fails the bound: the refined one may pass, where it is small enough
         // for the test to cost less than the split it may save.
@@ -153,7 +166,15 @@ impl Charter<'_> {
                 return Ok(charts);
             }
         }
-        let refined = self.flatten(&part, Timings::default())?;
+        let refined = match self.flatten(&part, Timings::default()) {
+            Ok(refined) => refined,
+            Err(e) => {
+                return match self.split(&part, &graph, depth, spent)? {
+                    Some(charts) => Ok(charts),
+                    None => Err(e),
+                };
+            }
+        };
         if refined
             .pieces
             .iter()
@@ -165,15 +186,18 @@ impl Charter<'_> {
             }
             return Ok(refined);
         }
+        let mut with_refined = spent;
         for p in &refined.pieces {
-            spent.add(&p.flat.timings);
+            with_refined.add(&p.flat.timings);
         }
-        match self.split(&part, &graph, depth, spent)? {
+        match self.split(&part, &graph, depth, with_refined)? {
             Some(charts) => Ok(charts),
             None => {
+                // Kept after all: the tests' time goes with its first piece (each piece keeps
+                // its own refinement's).
                 let mut refined = refined;
                 if let Some(first) = refined.pieces.first_mut() {
-                    first.flat.timings = spent;
+                    first.flat.timings.add(&spent);
                 }
                 Ok(refined)
             }

@@ -35,14 +35,16 @@ use crate::pipeline::{
 #[non_exhaustive]
 pub struct AtlasOptions {
     /// How each chart is flattened (default: [`Options::default`] with non-manifold edges cut
-    /// apart; its `uv_scale`, `chart_gap` and `skip_closed` are not used: every component is
-    /// charted and the packing places the charts).
+    /// apart; its `uv_scale`, `chart_gap`, `skip_closed` and `cut` are not used: every
+    /// component is charted, the seam policy always runs and the packing places the charts).
     pub flatten: Options,
     /// A part whose paper map (aspect-corrected, before refinement) has a larger Sander L²
-    /// stretch is split (default 1.03; ≥ 1, where 1 asks for developable charts).
+    /// stretch is split, unless its refined map passes (tested up to 20,000 triangles; see
+    /// `atlas/charts.rs`) (default 1.03; ≥ 1, where 1 asks for developable charts).
     pub max_stretch: f64,
-    /// A part whose refined map has a larger Sander L∞ stretch is split, down to
-    /// [`MIN_SPLIT_TRIANGLES`] (default 2.5).
+    /// A part whose paper map fails and whose refined map has a larger Sander L∞ stretch is
+    /// split, down to [`MIN_SPLIT_TRIANGLES`] (default 2.5; a part whose paper map passes is
+    /// not tested for L∞).
     pub max_stretch_inf: f64,
     /// The packing: atlas resolution (default 1024 texels), padding (default 2 texels) and
     /// texel density (default: the largest that fits).
@@ -76,8 +78,8 @@ pub struct Atlas {
     /// The padding and the unit square checked on the output UVs, independently of the
     /// packer ([`check_texel_padding`]: every chart rasterized again at the resolution).
     pub padding_check: PaddingCheck,
-    /// Splits made for the stretch bound, closed components and handles (each one seam
-    /// between two parts; the seam policy's own seams are in the charts' reports).
+    /// Splits made for the stretch bounds, closed components and handles (each a seam between
+    /// two or more pieces; the seam policy's own seams are in the charts' reports).
     pub splits: usize,
     /// Total 3D length of the seams (input units): the edges of the cleaned mesh that are
     /// boundary edges of the output map but not of the cleaned mesh.
@@ -110,6 +112,9 @@ pub fn atlas_clean(cleaned: CleanMesh, options: &AtlasOptions) -> Result<Atlas, 
     let s = Instant::now();
     let components = split_components(&cleaned.mesh);
     timings.clean += s.elapsed();
+    if components.is_empty() {
+        return Err(Error::EmptyMesh("no triangle to chart".to_string()));
+    }
     let cleaned_boundary = boundary_length(&cleaned.mesh);
     let charted: Vec<Result<charts::ComponentCharts, Error>> = components
         .par_iter()
@@ -127,14 +132,10 @@ pub fn atlas_clean(cleaned: CleanMesh, options: &AtlasOptions) -> Result<Atlas, 
     let mut splits = 0;
     for (index, c) in charted.into_iter().enumerate() {
         let c = c.map_err(|e| match e {
-            Error::ClosedComponent {
-                n_vertices,
-                n_triangles,
-                ..
-            } => Error::ClosedComponent {
+            Error::ClosedComponent { .. } => Error::ClosedComponent {
                 component: index,
-                n_vertices,
-                n_triangles,
+                n_vertices: components[index].mesh.n_vertices(),
+                n_triangles: components[index].mesh.n_triangles(),
             },
             e => e,
         })?;

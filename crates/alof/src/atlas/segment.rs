@@ -146,8 +146,9 @@ impl PartialOrd for Candidate {
 /// two sides by the two-proxy variational shape approximation of the module documentation,
 /// then smooths the border between them (a triangle with two or more neighbours on the other
 /// side goes over, at most [`SMOOTHING_ROUNDS`] rounds).
-/// Returns each triangle's side (`false`/`true`), or `None` where no split into two non-empty
-/// sides exists (fewer than two triangles, or every normal the same or zero).
+/// Returns each triangle's side (`false`/`true`), or `None` where it finds no split into two
+/// non-empty sides (fewer than two triangles, every normal the same or zero, a side emptied by
+/// the Lloyd rounds or the smoothing, or a side's normals cancelling out).
 pub fn split_by_normals(mesh: &TriMesh, graph: &EdgeGraph) -> Option<Vec<bool>> {
     let n_t = mesh.n_triangles();
     if n_t < 2 {
@@ -177,7 +178,6 @@ pub fn split_by_normals(mesh: &TriMesh, graph: &EdgeGraph) -> Option<Vec<bool>> 
     // largest eigenvector of Σ a_t (n_t − m)(n_t − m)ᵀ, m the mean normal): each proxy the
     // mean normal of one side of it, each seed the triangle its proxy fits best. Weighting by
     // area keeps a few slivers with stray normals from drawing a proxy to themselves.
-    let all = vec![0u8; n_t];
     let total: f64 = areas.iter().sum();
     if total.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return None;
@@ -202,7 +202,6 @@ pub fn split_by_normals(mesh: &TriMesh, graph: &EdgeGraph) -> Option<Vec<bool>> 
         .iter()
         .map(|n| u8::from(dot([n[0] - m[0], n[1] - m[1], n[2] - m[2]], e) > 0.0))
         .collect();
-    drop(all);
     let mut proxies = [
         proxy(&normals, &areas, &initial, 0)?,
         proxy(&normals, &areas, &initial, 1)?,
