@@ -27,7 +27,9 @@ use crate::cut::graph::{EdgeGraph, NONE};
 use crate::cut::handles::genus;
 use crate::cut::{bisect, cut_along};
 use crate::mesh::{TriMesh, split_components};
-use crate::pipeline::{ChartReport, Options, Piece, Timings, flatten_chart, flatten_component};
+use crate::pipeline::{
+    ChartReport, Options, Part, Piece, Timings, flatten_chart, flatten_component,
+};
 use crate::refine::RefineMode;
 
 /// How deep splits may nest (each split makes pieces of fewer triangles; the fallback bisection
@@ -49,13 +51,6 @@ pub const MAX_REFINED_TEST_TRIANGLES: usize = 20_000;
 /// half cylinder, 1/2 for a hemisphere, 0 for a closed surface), is split without a test:
 /// its flattening cannot come near the stretch bounds.
 pub const MIN_NORMAL_AGREEMENT: f64 = 0.5;
-
-/// A part of a component: its mesh, and its vertices and triangles as the component's.
-struct Part {
-    mesh: TriMesh,
-    vertices: Vec<u32>,
-    triangles: Vec<u32>,
-}
 
 /// The charts of one component, with their vertices and triangles as the component's, and the
 /// number of splits made.
@@ -254,19 +249,7 @@ impl Charter<'_> {
         }
         let parts: Vec<Part> = components
             .into_iter()
-            .map(|c| Part {
-                vertices: c
-                    .vertices
-                    .iter()
-                    .map(|&v| part.vertices[opened.origin[v as usize] as usize])
-                    .collect(),
-                triangles: c
-                    .triangles
-                    .iter()
-                    .map(|&t| part.triangles[t as usize])
-                    .collect(),
-                mesh: c.mesh,
-            })
+            .map(|c| part.piece(c, Some(&opened.origin)))
             .collect();
         let charted: Vec<Result<ComponentCharts, Error>> = parts
             .into_par_iter()

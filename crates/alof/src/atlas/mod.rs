@@ -28,6 +28,7 @@ use crate::layout::{PaddingCheck, TexelOptions, TexelPacking, check_texel_paddin
 use crate::mesh::{CleanMesh, CleanOptions, clean, split_components};
 use crate::pipeline::{
     ChartReport, Options, Parameterization, Timings, assemble_charts, check_valid, map_figures,
+    place_chart_uvs,
 };
 
 /// Options of [`atlas`], every field with its default.
@@ -163,13 +164,7 @@ pub fn atlas_clean(cleaned: CleanMesh, options: &AtlasOptions) -> Result<Atlas, 
         pack_texels(&mut chart_uvs, &chart_triangles, &options.packing).map_err(Error::Packing)?;
     drop(chart_triangles);
     let mesh = &cleaned.mesh;
-    let mut uv = vec![[f64::NAN; 2]; mesh.n_vertices()];
-    for (piece, packed) in pieces.iter().zip(&chart_uvs) {
-        for (&v, p) in piece.vertices.iter().zip(packed) {
-            uv[v as usize] = *p;
-        }
-    }
-    drop(chart_uvs);
+    let uv = place_chart_uvs(mesh.n_vertices(), &pieces, chart_uvs);
     let (charts, pieces_triangles): (Vec<ChartReport>, Vec<Vec<u32>>) = pieces
         .into_iter()
         .map(|p| (p.flat.report, p.triangles))

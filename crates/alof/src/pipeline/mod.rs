@@ -15,7 +15,7 @@ mod seams;
 
 pub(crate) use chart::flatten_chart;
 pub(crate) use charts::{Charts, assemble_charts, build_charts, check_valid};
-pub(crate) use seams::{Piece, flatten_component};
+pub(crate) use seams::{Part, Piece, flatten_component};
 
 use std::time::{Duration, Instant};
 
@@ -280,6 +280,22 @@ pub struct Parameterization {
     pub seam_vertices: usize,
 }
 
+/// One UV per vertex of the charted mesh (`n_vertices` of them) from each chart's laid-out
+/// points (`chart_uvs[i][k]`: the UV of `pieces[i].vertices[k]`); NaN for vertices in no chart.
+pub(crate) fn place_chart_uvs(
+    n_vertices: usize,
+    pieces: &[Piece],
+    chart_uvs: Vec<Vec<[f64; 2]>>,
+) -> Vec<[f64; 2]> {
+    let mut uv = vec![[f64::NAN; 2]; n_vertices];
+    for (piece, packed) in pieces.iter().zip(&chart_uvs) {
+        for (&v, p) in piece.vertices.iter().zip(packed) {
+            uv[v as usize] = *p;
+        }
+    }
+    uv
+}
+
 /// Distortion and overlap check of a whole output map: `uv` over the triangles of `mesh` that
 /// have UVs (`has_uv`). Where one chart covers the whole mesh (`single`: its figures), they are
 /// the whole map's (every figure is invariant under the uniform scale and translation of the
@@ -378,13 +394,7 @@ pub fn parameterize_clean(
         options.uv_scale == UvScale::UnitSquare,
     );
     let mesh = &cleaned.mesh;
-    let mut uv = vec![[f64::NAN; 2]; mesh.n_vertices()];
-    for (piece, packed) in pieces.iter().zip(&chart_uvs) {
-        for (&v, p) in piece.vertices.iter().zip(packed) {
-            uv[v as usize] = *p;
-        }
-    }
-    drop(chart_uvs);
+    let uv = place_chart_uvs(mesh.n_vertices(), &pieces, chart_uvs);
     let charts: Vec<ChartReport> = pieces.into_iter().map(|p| p.flat.report).collect();
     timings.normalize += s.elapsed();
     let s = Instant::now();

@@ -36,7 +36,7 @@ use crate::cut::graph::EdgeGraph;
 use crate::cut::handles::{genus, handle_cut};
 use crate::cut::{CutReport, bisect, cut_along, open_closed, outer_seam};
 use crate::geom::signed_area_uv;
-use crate::mesh::{Topology, TriMesh, split_components};
+use crate::mesh::{Component, Topology, TriMesh, split_components};
 use crate::refine::RefinePath;
 
 /// Seams cut per round while the Tutte start of a piece collapses (a body with one small hole
@@ -238,10 +238,38 @@ struct Seamer<'a> {
 
 /// A piece of a component before it is flattened: its mesh, and its vertices and triangles as
 /// the component's (as in [`Piece`]).
-struct Part {
-    mesh: TriMesh,
-    vertices: Vec<u32>,
-    triangles: Vec<u32>,
+pub(crate) struct Part {
+    pub mesh: TriMesh,
+    pub vertices: Vec<u32>,
+    pub triangles: Vec<u32>,
+}
+
+impl Part {
+    /// Piece `c` of this part cut apart, numbered as the component: `c`'s vertices are those
+    /// of the cut mesh, `origin` maps them to this part's (`None`: the cut mesh is this part's
+    /// own numbering), and `c`'s triangles are this part's.
+    pub fn piece(&self, c: Component, origin: Option<&[u32]>) -> Part {
+        Part::piece_of(&self.vertices, &self.triangles, c, origin)
+    }
+
+    /// [`Part::piece`] of a part given by its numbering (`vertices`, `triangles`).
+    pub fn piece_of(
+        vertices: &[u32],
+        triangles: &[u32],
+        c: Component,
+        origin: Option<&[u32]>,
+    ) -> Part {
+        let own = |v: u32| origin.map_or(v, |o| o[v as usize]);
+        Part {
+            vertices: c
+                .vertices
+                .iter()
+                .map(|&v| vertices[own(v) as usize])
+                .collect(),
+            triangles: c.triangles.iter().map(|&t| triangles[t as usize]).collect(),
+            mesh: c.mesh,
+        }
+    }
 }
 
 /// What flattening a part gave: a chart, or (seams having cut it apart) the cut part, to be
@@ -289,19 +317,7 @@ impl Seamer<'_> {
             Ok(Flattened::Apart(apart, spent)) => {
                 let mut all = Vec::new();
                 for c in split_components(&apart.mesh) {
-                    let part = Part {
-                        vertices: c
-                            .vertices
-                            .iter()
-                            .map(|&v| apart.vertices[v as usize])
-                            .collect(),
-                        triangles: c
-                            .triangles
-                            .iter()
-                            .map(|&t| apart.triangles[t as usize])
-                            .collect(),
-                        mesh: c.mesh,
-                    };
+                    let part = apart.piece(c, None);
                     all.append(&mut self.flatten_or_split(part, None, depth + 1)?);
                 }
                 if let Some(first) = all.first_mut() {
@@ -381,19 +397,12 @@ impl Seamer<'_> {
         self.report.splits += 1;
         let mut pieces = Vec::new();
         for component in components {
-            let half = Part {
-                vertices: component
-                    .vertices
-                    .iter()
-                    .map(|&v| part.vertices[opened.origin[v as usize] as usize])
-                    .collect(),
-                triangles: component
-                    .triangles
-                    .iter()
-                    .map(|&t| part.triangles[t as usize])
-                    .collect(),
-                mesh: component.mesh,
-            };
+            let half = Part::piece_of(
+                part.vertices,
+                part.triangles,
+                component,
+                Some(&opened.origin),
+            );
             pieces.append(&mut self.flatten_or_split(half, None, depth + 1)?);
         }
         Ok(Some(pieces))
