@@ -44,15 +44,14 @@ use alof::io::{RawMesh, UvLayer};
 use alof::metrics::overlap::weld_uv_seams;
 use alof::metrics::{FanTriangles, UvMapScore as Score, fan_triangles, score};
 use alof::{AtlasOptions, CleanMesh, clean};
-use alof_cli::error::BadInput;
-use alof_cli::output::{check_output_path, write_text};
+use alof_cli::output::write_text;
 use alof_cli::report::cleaning_notes;
 use alof_cli::uvmap::read_uv_map;
 
 use crate::args::BenchAtlasArgs;
 use crate::bench_peers::{
-    PythonPeer, file_name, fmt_stretch, mesh_files, panic_message, python_versions,
-    run_python_line, triangles_of, write_mesh,
+    PythonPeer, bounding_box_centre, checked_setup, file_name, fmt_stretch, panic_message,
+    python_versions, run_python_line, triangles_of, write_mesh,
 };
 
 /// Every method, in table order.
@@ -214,24 +213,7 @@ fn prepare(raw: &RawMesh) -> Result<Prepared, String> {
         ));
     }
     let positions = &cleaned.mesh.positions;
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in positions {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
-    let centre = [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]));
-    let diagonal = (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt();
-    if centre.iter().map(|c| c * c).sum::<f64>().sqrt() > diagonal {
-        notes.push(format!(
-            "translated by ({:.6e}, {:.6e}, {:.6e}) to centre it (xatlas works in f32)",
-            -centre[0] + 0.0,
-            -centre[1] + 0.0,
-            -centre[2] + 0.0
-        ));
-    }
+    let centre = bounding_box_centre(positions.iter().copied(), "xatlas works in f32", &mut notes);
     let centred = positions
         .iter()
         .map(|p| [p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]])
@@ -466,24 +448,15 @@ fn run_xatlas(args: &BenchAtlasArgs, input: &Path, dir: &Path, row: &mut Row) {
 
 /// `alof-bench bench-atlas`.
 pub fn run(args: &BenchAtlasArgs) -> Result<()> {
-    let methods: Vec<String> = if args.methods.is_empty() {
-        METHODS.iter().map(|m| m.to_string()).collect()
-    } else {
-        args.methods.clone()
-    };
-    if let Some(m) = methods.iter().find(|m| !METHODS.contains(&m.as_str())) {
-        return Err(BadInput(format!(
-            "unknown method {m:?}; known: {}",
-            METHODS.join(", ")
-        ))
-        .into());
-    }
-    if !(args.timeout > 0.0 && args.timeout.is_finite()) {
-        return Err(BadInput("--timeout must be a positive number of seconds".into()).into());
-    }
-    check_output_path(&args.out)?;
-    let files = mesh_files(&args.meshes, &args.only)?;
-    fs::create_dir_all(&args.work).with_context(|| format!("creating {}", args.work.display()))?;
+    let (methods, files) = checked_setup(
+        &args.methods,
+        &METHODS,
+        args.timeout,
+        &args.out,
+        &args.meshes,
+        &args.only,
+        &args.work,
+    )?;
 
     let mut rows: Vec<Row> = Vec::new();
     let mut mesh_notes: Vec<(String, Vec<String>)> = Vec::new();

@@ -149,28 +149,13 @@ fn prepare(path: &Path) -> Result<Prepared, String> {
     // Centre the bounding box at the origin (a translation: no figure changes), so that the
     // peers that work in f32 (xatlas, uvunwrap, Blender) do not lose the precision that
     // large offsets (UTM coordinates in AcrossRiver.stl.gz) leave them.
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for (t, tri) in mesh.triangles.iter().enumerate() {
-        if keep[t] {
-            for &v in tri {
-                for k in 0..3 {
-                    lo[k] = lo[k].min(mesh.positions[v as usize][k]);
-                    hi[k] = hi[k].max(mesh.positions[v as usize][k]);
-                }
-            }
-        }
-    }
-    let centre = [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]));
-    let diagonal = (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt();
-    if centre.iter().map(|c| c * c).sum::<f64>().sqrt() > diagonal {
-        notes.push(format!(
-            "translated by ({:.6e}, {:.6e}, {:.6e}) to centre it (f32 peers)",
-            -centre[0] + 0.0,
-            -centre[1] + 0.0,
-            -centre[2] + 0.0
-        ));
-    }
+    let kept = mesh
+        .triangles
+        .iter()
+        .zip(&keep)
+        .filter(|(_, k)| **k)
+        .flat_map(|(tri, _)| tri.iter().map(|&v| mesh.positions[v as usize]));
+    let centre = bounding_box_centre(kept, "f32 peers", &mut notes);
     let mut new_id = vec![u32::MAX; mesh.n_vertices()];
     let mut positions = Vec::new();
     let mut triangles = Vec::new();
@@ -445,26 +430,76 @@ pub(crate) fn python_versions(python: &Path, script: &Path) -> String {
         .unwrap_or_else(|| "versions unknown".into())
 }
 
-/// `alof-bench bench-peers`.
-pub fn run(args: &BenchPeersArgs) -> Result<()> {
-    let methods: Vec<String> = if args.methods.is_empty() {
-        METHODS.iter().map(|m| m.to_string()).collect()
-    } else {
-        args.methods.clone()
-    };
-    if let Some(m) = methods.iter().find(|m| !METHODS.contains(&m.as_str())) {
-        return Err(BadInput(format!(
-            "unknown method {m:?}; known: {}",
-            METHODS.join(", ")
-        ))
-        .into());
+/// The centre of the bounding box of `points`, the translation that centres a mesh for the
+/// peers working in f32; where it is larger than the box's diagonal, a note says so (`why`
+/// ends it).
+pub(crate) fn bounding_box_centre(
+    points: impl Iterator<Item = [f64; 3]>,
+    why: &str,
+    notes: &mut Vec<String>,
+) -> [f64; 3] {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
     }
-    if !(args.timeout > 0.0 && args.timeout.is_finite()) {
+    let centre = [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]));
+    let diagonal = (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt();
+    if centre.iter().map(|c| c * c).sum::<f64>().sqrt() > diagonal {
+        notes.push(format!(
+            "translated by ({:.6e}, {:.6e}, {:.6e}) to centre it ({why})",
+            -centre[0] + 0.0,
+            -centre[1] + 0.0,
+            -centre[2] + 0.0
+        ));
+    }
+    centre
+}
+
+/// The checks and set-up shared by `bench-peers` and `bench-atlas`, before any work: the
+/// methods asked for (all of `known` when none), each known; a positive finite `timeout`; a
+/// writable `out`; the mesh files of `meshes` (only those named in `only`, if any); the work
+/// folder created. Returns the methods and the files.
+pub(crate) fn checked_setup(
+    asked: &[String],
+    known: &[&str],
+    timeout: f64,
+    out: &Path,
+    meshes: &Path,
+    only: &[String],
+    work: &Path,
+) -> Result<(Vec<String>, Vec<PathBuf>)> {
+    let methods: Vec<String> = if asked.is_empty() {
+        known.iter().map(|m| m.to_string()).collect()
+    } else {
+        asked.to_vec()
+    };
+    if let Some(m) = methods.iter().find(|m| !known.contains(&m.as_str())) {
+        return Err(BadInput(format!("unknown method {m:?}; known: {}", known.join(", "))).into());
+    }
+    if !(timeout > 0.0 && timeout.is_finite()) {
         return Err(BadInput("--timeout must be a positive number of seconds".into()).into());
     }
-    check_output_path(&args.out)?;
-    let files = mesh_files(&args.meshes, &args.only)?;
-    fs::create_dir_all(&args.work).with_context(|| format!("creating {}", args.work.display()))?;
+    check_output_path(out)?;
+    let files = mesh_files(meshes, only)?;
+    fs::create_dir_all(work).with_context(|| format!("creating {}", work.display()))?;
+    Ok((methods, files))
+}
+
+/// `alof-bench bench-peers`.
+pub fn run(args: &BenchPeersArgs) -> Result<()> {
+    let (methods, files) = checked_setup(
+        &args.methods,
+        &METHODS,
+        args.timeout,
+        &args.out,
+        &args.meshes,
+        &args.only,
+        &args.work,
+    )?;
 
     let mut rows: Vec<Row> = Vec::new();
     let mut mesh_notes: Vec<(String, Vec<String>)> = Vec::new();
