@@ -38,9 +38,9 @@ struct MetricsTimingsJson {
     overlap: f64,
 }
 
-/// The JSON report of `alof metrics`.
+/// The JSON report of `alof metrics` (also the Python package's `alof.metrics`).
 #[derive(Debug, Serialize)]
-struct MetricsJson {
+pub struct MetricsJson {
     version: u32,
     input: String,
     vertices: usize,
@@ -53,6 +53,48 @@ struct MetricsJson {
     distortion: DistortionJson,
     overlap: OverlapJson,
     timings_ms: MetricsTimingsJson,
+}
+
+impl MetricsJson {
+    /// The report of the score `s` of the UV map named `name`, read in `read`.
+    pub fn new(name: &str, s: &Score, read: Duration) -> MetricsJson {
+        MetricsJson {
+            version: METRICS_VERSION,
+            input: name.to_string(),
+            vertices: s.vertices,
+            faces: s.faces,
+            triangles: s.triangles,
+            uv_points: s.uv_points,
+            charts: s.charts,
+            mirrored_charts: s.mirrored_charts,
+            mirrored_triangles: s.mirrored_triangles,
+            distortion: (&s.distortion).into(),
+            overlap: OverlapJson {
+                overlapping_pairs: s.overlap.overlapping_pairs,
+                boundary_intersections: s.overlap.boundary_intersections,
+                boundary_edges: s.overlap.boundary_edges,
+                tested_triangles: s.overlap.tested_triangles,
+                tolerance: s.overlap.tolerance,
+                examples: s
+                    .overlap
+                    .examples
+                    .iter()
+                    .map(|p| [p.first, p.second])
+                    .collect(),
+                boundary_examples: s
+                    .overlap
+                    .boundary_examples
+                    .iter()
+                    .map(|p| [p.first, p.second])
+                    .collect(),
+            },
+            timings_ms: MetricsTimingsJson {
+                read: ms(read),
+                distortion: ms(s.time_distortion),
+                overlap: ms(s.time_overlap),
+            },
+        }
+    }
 }
 
 fn ms(d: Duration) -> f64 {
@@ -124,42 +166,7 @@ pub fn run(args: &MetricsArgs) -> Result<()> {
     let s = score(&raw, &layer);
     let name = args.input.display().to_string();
     if let Some(path) = &args.json {
-        let report = MetricsJson {
-            version: METRICS_VERSION,
-            input: name.clone(),
-            vertices: s.vertices,
-            faces: s.faces,
-            triangles: s.triangles,
-            uv_points: s.uv_points,
-            charts: s.charts,
-            mirrored_charts: s.mirrored_charts,
-            mirrored_triangles: s.mirrored_triangles,
-            distortion: (&s.distortion).into(),
-            overlap: OverlapJson {
-                overlapping_pairs: s.overlap.overlapping_pairs,
-                boundary_intersections: s.overlap.boundary_intersections,
-                boundary_edges: s.overlap.boundary_edges,
-                tested_triangles: s.overlap.tested_triangles,
-                tolerance: s.overlap.tolerance,
-                examples: s
-                    .overlap
-                    .examples
-                    .iter()
-                    .map(|p| [p.first, p.second])
-                    .collect(),
-                boundary_examples: s
-                    .overlap
-                    .boundary_examples
-                    .iter()
-                    .map(|p| [p.first, p.second])
-                    .collect(),
-            },
-            timings_ms: MetricsTimingsJson {
-                read: ms(read),
-                distortion: ms(s.time_distortion),
-                overlap: ms(s.time_overlap),
-            },
-        };
+        let report = MetricsJson::new(&name, &s, read);
         write_json(path, &report)?;
     }
     // With `--json -` the summary goes to stderr, so that stdout is the JSON alone.

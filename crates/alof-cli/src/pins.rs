@@ -17,6 +17,7 @@ use alof::constraints::{
     parse_constraints,
 };
 use alof::io::RawMesh;
+use alof::{Options, Parameterization};
 
 use crate::args::FlattenArgs;
 use crate::error::BadInput;
@@ -90,8 +91,47 @@ fn cli_error(e: ConstraintError, context: &str) -> anyhow::Error {
     }
 }
 
-/// `alof flatten` with constraints: prepare, solve, write the OBJ (UVs in the user's units,
-/// no refit into [0, 1]²), the pictures and the report with every constraint's residual.
+/// The constrained solve of `alof flatten --pin/--constraints` (also the Python package's
+/// `alof.flatten(…, pins=…)`): prepare the charts and the constraints, solve, and the map as
+/// a [`Parameterization`] (UVs in the user's units, no refit into [0, 1]²) with the report's
+/// constraints section (every constraint's residual, how each chart was solved).
+pub fn solve_constrained(
+    raw: &RawMesh,
+    name: &str,
+    constraints: &Constraints,
+    mu: f64,
+    opts: &Options,
+    progress: &Progress,
+) -> Result<(Parameterization, ConstraintsReport)> {
+    progress.stage(format!(
+        "flattening {name} ({} vertices, {} faces)",
+        raw.positions.len(),
+        raw.n_faces()
+    ));
+    let p = Parameterizer::new(raw, opts).with_context(|| format!("flattening {name}"))?;
+    progress.stage(format!(
+        "preparing {} points, {} lines, {} segments",
+        constraints.points.len(),
+        constraints.lines.len(),
+        constraints.segments.len()
+    ));
+    let copts = ConstraintOptions::default().with_mu(mu);
+    let start = Instant::now();
+    let prepared = p
+        .prepare(constraints, &copts)
+        .map_err(|e| cli_error(e, &format!("constraints on {name}")))?;
+    let prepare_time = start.elapsed();
+    let start = Instant::now();
+    let map = prepared
+        .solve(constraints)
+        .map_err(|e| cli_error(e, &format!("constraints on {name}")))?;
+    let solve_time = start.elapsed();
+    let section = ConstraintsReport::new(constraints, &map, mu, prepare_time, solve_time);
+    Ok((p.to_parameterization(&map), section))
+}
+
+/// `alof flatten` with constraints: [`solve_constrained`], then the OBJ, the pictures and the
+/// report.
 pub fn run_flatten(
     raw: &RawMesh,
     name: &str,
@@ -103,30 +143,7 @@ pub fn run_flatten(
     let (constraints, mu) = load(args)?;
     let solve = &args.solve;
     let opts = options(solve);
-    progress.stage(format!(
-        "flattening {name} ({} vertices, {} faces)",
-        raw.positions.len(),
-        raw.n_faces()
-    ));
-    let p = Parameterizer::new(raw, &opts).with_context(|| format!("flattening {name}"))?;
-    progress.stage(format!(
-        "preparing {} points, {} lines, {} segments",
-        constraints.points.len(),
-        constraints.lines.len(),
-        constraints.segments.len()
-    ));
-    let copts = ConstraintOptions::default().with_mu(mu);
-    let start = Instant::now();
-    let prepared = p
-        .prepare(&constraints, &copts)
-        .map_err(|e| cli_error(e, &format!("constraints on {name}")))?;
-    let prepare_time = start.elapsed();
-    let start = Instant::now();
-    let map = prepared
-        .solve(&constraints)
-        .map_err(|e| cli_error(e, &format!("constraints on {name}")))?;
-    let solve_time = start.elapsed();
-    let result = p.to_parameterization(&map);
+    let (result, section) = solve_constrained(raw, name, &constraints, mu, &opts, progress)?;
     write_outputs(
         raw,
         &result,
@@ -135,7 +152,6 @@ pub fn run_flatten(
         &solve.out,
         progress,
         |write_time| {
-            let section = ConstraintsReport::new(&constraints, &map, mu, prepare_time, solve_time);
             Report::new(name, output, raw, &result, &opts, read_time, write_time)
                 .with_constraints(section)
         },
