@@ -34,6 +34,29 @@ pub enum Command {
     /// Run `alof atlas` and xatlas on the same meshes (whole: closed parts too), score both
     /// alike; write one table.
     BenchAtlas(BenchAtlasArgs),
+    /// Time the Python package's `alof.flatten` beside the library call in Rust.
+    BenchPython(BenchPythonArgs),
+}
+
+/// `alof-bench bench-python`.
+#[derive(Debug, Args)]
+pub struct BenchPythonArgs {
+    /// Mesh files, comma-separated.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "../shared/meshes/face.obj"
+    )]
+    pub meshes: Vec<PathBuf>,
+    /// Python interpreter with the package installed (`pip install ./python`).
+    #[arg(long, default_value = "python3")]
+    pub python: PathBuf,
+    /// Rounds per mesh (each a Rust run then a Python run).
+    #[arg(long, default_value_t = 5)]
+    pub runs: usize,
+    /// Where to write the table.
+    #[arg(long, default_value = "BENCHMARKS-python.md")]
+    pub out: PathBuf,
 }
 
 /// `alof-bench bench`.

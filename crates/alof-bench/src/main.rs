@@ -6,7 +6,8 @@
 //! * `bench-pins`: preparing and updating pinned solves (the real-time constraints);
 //! * `bench-edit`: the editor's drag round trip over loopback, against the real server;
 //! * `bench-peers`: alof and other UV unwrappers on the same meshes, scored alike;
-//! * `bench-atlas`: `alof atlas` and xatlas on the same whole meshes, scored alike.
+//! * `bench-atlas`: `alof atlas` and xatlas on the same whole meshes, scored alike;
+//! * `bench-python`: the Python package's `alof.flatten` beside the library call in Rust.
 //!
 //! Exit codes as `alof`'s: 0 success, 1 bad input, 2 internal failure.
 
@@ -16,6 +17,7 @@ mod bench_atlas;
 mod bench_edit;
 mod bench_peers;
 mod bench_pins;
+mod bench_python;
 mod subdivide;
 
 use std::process::ExitCode;
@@ -36,6 +38,7 @@ fn main() -> ExitCode {
         Command::BenchPeers(args) => bench_peers::run(&args),
         Command::BenchEdit(args) => bench_edit::run(&args),
         Command::BenchAtlas(args) => bench_atlas::run(&args),
+        Command::BenchPython(args) => bench_python::run(&args),
     };
     finish("alof-bench", result)
 }
