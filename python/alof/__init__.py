@@ -20,7 +20,9 @@ GIL is released while the library works, so several threads can flatten at once.
 from __future__ import annotations
 
 import json as _json
+import numbers as _numbers
 import os as _os
+import warnings as _warnings
 from dataclasses import dataclass, field
 from typing import Any, Dict, Iterator, Mapping, Optional, Sequence, Tuple, Union
 
@@ -31,6 +33,7 @@ from . import _alof
 __version__: str = _alof.__version__
 
 __all__ = [
+    "AlofWarning",
     "Map",
     "Mesh",
     "Prepared",
@@ -45,7 +48,13 @@ ArrayLike = Any
 Pins = Union[Mapping[int, Sequence[float]], Tuple[ArrayLike, ArrayLike], ArrayLike]
 
 
-@dataclass(frozen=True)
+class AlofWarning(UserWarning):
+    """What the CLI prints as a warning: what cleaning dropped or changed, a refinement that
+    failed, overlaps, constraints that are nearly collinear or mirrored. The same text is in
+    ``Map.warnings``."""
+
+
+@dataclass(frozen=True, eq=False)
 class Map:
     """A UV map, as ``alof flatten`` / ``alof atlas`` write it as OBJ.
 
@@ -57,12 +66,16 @@ class Map:
             of ``f v/vt``); oriented consistently, which may differ from the input's
             orientation where cleaning re-oriented a face.
         vertex: (k,) int64, the input vertex of each ``uv`` row (xatlas's ``vmapping``).
-        face: (m,) int64, the input face of each triangle (dropped zero-area and duplicate
-            faces have none).
+        face: (m,) int64, the row of F of each triangle (dropped zero-area and duplicate
+            faces have none); with F from :func:`read`, ``mesh.face[m.face]`` is the file's
+            face (polygon).
         distortion: Sander et al.'s L² and L∞ stretch, flipped and zero-area triangles,
             angle and area distortion of the whole map (``report["distortion"]``).
         report: the run's report, the same fields as the CLI's ``--json`` (timings of reading
-            and writing files are 0: there are none).
+            and writing files are 0: there are none). ``input_faces`` counts the rows of F.
+        warnings: what the CLI would print as warnings (also issued as :class:`AlofWarning`).
+
+    To score the map with :func:`metrics`, pass ``m.faces`` (the kept triangles), not F.
     """
 
     uv: np.ndarray
@@ -71,6 +84,7 @@ class Map:
     vertex: np.ndarray
     face: np.ndarray
     report: Dict[str, Any] = field(repr=False)
+    warnings: Tuple[str, ...] = ()
 
     @property
     def distortion(self) -> Dict[str, Any]:
@@ -108,6 +122,9 @@ class Mesh(tuple):
     def __iter__(self) -> Iterator[np.ndarray]:
         return iter((self.V, self.F))
 
+    def __reduce__(self):
+        return (Mesh, (self.V, self.F, self.face, self.report))
+
 
 def _positions(V: ArrayLike, name: str = "V") -> np.ndarray:
     a = np.asarray(V)
@@ -120,8 +137,8 @@ def _positions(V: ArrayLike, name: str = "V") -> np.ndarray:
 
 def _indices(F: ArrayLike, columns: int, name: str) -> np.ndarray:
     a = np.asarray(F)
-    if a.size == 0 and a.ndim == 1:
-        a = a.reshape(0, columns)
+    if a.size == 0:
+        a = a.reshape(0, columns).astype(np.int64)
     if a.dtype.kind not in "iu":
         raise ValueError(f"{name} must hold integer indices, got dtype {a.dtype}")
     if a.ndim != 2 or a.shape[1] != columns:
@@ -140,32 +157,51 @@ def _uv(uv: ArrayLike, name: str) -> np.ndarray:
     return np.ascontiguousarray(a, dtype=np.float64)
 
 
+def _vertex_list(vertices: ArrayLike, name: str) -> np.ndarray:
+    """A 1-D list of vertex indices (integers only: 3.5 is refused, not truncated)."""
+    a = np.asarray(vertices)
+    if a.ndim != 1:
+        raise ValueError(f"{name} must be a 1-D list of vertex indices, got shape {a.shape}")
+    return np.ascontiguousarray(_indices(a.reshape(-1, 1), 1, name)[:, 0])
+
+
 def _pins(pins: Pins) -> Tuple[np.ndarray, np.ndarray]:
     """Pins as (vertex indices (k,), targets (k, 2)) from a dict, a pair or a (k, 3) array."""
     if isinstance(pins, Mapping):
         vertices = list(pins.keys())
-        targets = [pins[v] for v in vertices]
-        return _indices(np.asarray(vertices, dtype=np.int64).reshape(-1, 1), 1, "pins")[
-            :, 0
-        ].copy(), _uv(np.asarray(targets, dtype=np.float64).reshape(-1, 2), "pin targets")
+        targets = np.asarray([pins[v] for v in vertices], dtype=np.float64).reshape(-1, 2)
+        return _vertex_list(vertices, "pins (the keys)"), _uv(targets, "pin targets")
     if isinstance(pins, tuple) and len(pins) == 2:
-        vertices = np.asarray(pins[0])
-        return (
-            np.ascontiguousarray(_indices(vertices.reshape(-1, 1), 1, "pin vertices")[:, 0]),
-            _uv(pins[1], "pin targets"),
-        )
+        return _vertex_list(pins[0], "pin vertices"), _uv(pins[1], "pin targets")
     a = np.asarray(pins, dtype=np.float64)
     if a.ndim != 2 or a.shape[1] != 3:
         raise ValueError(
             "pins: give {vertex: (u, v)}, (vertices, targets) or a (k, 3) array of "
             f"vertex, u, v rows; got shape {a.shape}"
         )
-    if not np.all(a[:, 0] == np.round(a[:, 0])):
-        raise ValueError("pins: the first column (vertex) must hold integers")
-    return np.ascontiguousarray(a[:, 0].astype(np.int64)), np.ascontiguousarray(a[:, 1:])
+    col = a[:, 0]
+    if not np.all((col == np.round(col)) & (np.abs(col) < 2.0**53)):
+        raise ValueError("pins: the first column (vertex) must hold integer vertex indices")
+    return np.ascontiguousarray(col.astype(np.int64)), np.ascontiguousarray(a[:, 1:])
+
+
+def _integer(x: Any, name: str) -> int:
+    if isinstance(x, bool) or not isinstance(x, _numbers.Integral):
+        raise ValueError(f"{name}={x!r}: give an integer")
+    return int(x)
+
+
+def _json_default(o: Any) -> Any:
+    """NumPy scalars and arrays inside a constraints dict, as JSON numbers and lists."""
+    if hasattr(o, "tolist"):
+        return o.tolist()
+    raise TypeError(f"constraints: {type(o).__name__} is not JSON serializable")
 
 
 def _map(d: Dict[str, Any]) -> Map:
+    warnings = tuple(d["warnings"])
+    for w in warnings:
+        _warnings.warn(w, AlofWarning, stacklevel=3)
     return Map(
         uv=d["uv"],
         uv_faces=d["uv_faces"],
@@ -173,6 +209,7 @@ def _map(d: Dict[str, Any]) -> Map:
         vertex=d["vertex"],
         face=d["face"],
         report=_json.loads(d["report"]),
+        warnings=warnings,
     )
 
 
@@ -180,7 +217,7 @@ def flatten(
     V: ArrayLike,
     F: ArrayLike,
     *,
-    refine: str = "auto",
+    refine: Union[str, bool] = "auto",
     cut: str = "auto",
     pins: Optional[Pins] = None,
     constraints: Optional[Union[Mapping[str, Any], str, "_os.PathLike[str]"]] = None,
@@ -199,7 +236,7 @@ def flatten(
         V: (n, 3) vertex positions.
         F: (m, 3) triangles, 0-based indices into V.
         refine: "auto" (refine where it is valid and lowers the energy), "always", "off"
-            (the paper's map, aspect-corrected).
+            (the paper's map, aspect-corrected); True means "auto", False "off".
         cut: "auto" (cut handles and closed components open, seams where a chart's
             fold-free map fails) or "off".
         pins: point constraints, as ``{vertex: (u, v)}``, ``(vertices, targets)`` or a (k, 3)
@@ -223,10 +260,12 @@ def flatten(
             constraints), with the library's message.
         RuntimeError: an internal or numerical failure.
     """
+    if isinstance(refine, bool):
+        refine = "auto" if refine else "off"
     document = None
     if constraints is not None:
         if isinstance(constraints, Mapping):
-            document = _json.dumps(constraints)
+            document = _json.dumps(constraints, default=_json_default)
         elif isinstance(constraints, _os.PathLike) or (
             isinstance(constraints, str) and not constraints.lstrip().startswith("{")
         ):
@@ -282,8 +321,8 @@ def atlas(
         _alof.atlas(
             _positions(V),
             _indices(F, 3, "F"),
-            resolution=int(resolution),
-            padding=int(padding),
+            resolution=_integer(resolution, "resolution"),
+            padding=_integer(padding, "padding"),
             texels_per_unit=None if texels_per_unit is None else float(texels_per_unit),
             max_stretch=float(max_stretch),
             max_stretch_inf=float(max_stretch_inf),
@@ -303,7 +342,9 @@ def metrics(
     """The figures of ``alof metrics`` for any UV map: ``uv`` (k, 2) and ``uv_faces`` (m, 3),
     the UV corners of each triangle of F. Distortion (Sander L²/L∞ stretch, flipped and
     zero-area triangles, angle and area distortion), charts, mirrored charts and the overlap
-    check, as a dict with the fields of ``alof metrics --json``.
+    check, as a dict with the fields of ``alof metrics --json``. For a map of this package,
+    ``metrics(V, m.faces, m.uv, m.uv_faces)``. As ``alof metrics`` does, a NaN or infinite
+    position or UV is scored, not refused (its triangles give NaN figures: ``None`` here).
     """
     return _json.loads(
         _alof.metrics(
@@ -337,12 +378,15 @@ class Prepared:
     def __init__(self, inner: Any):
         self._inner = inner
         arrays = inner.arrays()
+        # Shared by every live map of these pins: read-only, so that no edit reaches the next.
+        for key in ("uv_faces", "faces", "vertex", "face", "targets"):
+            arrays[key].flags.writeable = False
         self._uv_faces = arrays["uv_faces"]
         self._faces = arrays["faces"]
         self._vertex = arrays["vertex"]
         self._face = arrays["face"]
         self.targets: np.ndarray = arrays["targets"]
-        """(k, 2): the targets the pins were prepared with."""
+        """(k, 2), read-only: the targets the pins were prepared with."""
 
     @property
     def n_pins(self) -> int:
@@ -356,7 +400,8 @@ class Prepared:
         ``alof.flatten(V, F, pins=...)`` with the same pins and ``mu``. ``refine=False``:
         the paper's real-time update from the precomputed basis (no factorization:
         milliseconds at 50k vertices, for sliders and drags; not refined, so it may fold);
-        its ``report`` is ``{"solve_ms": ...}``. Both have the same rows of ``uv``.
+        its ``report`` is ``{"solve_ms": ...}`` and its index arrays are shared, read-only,
+        by every live map of these pins. Both have the same rows of ``uv``.
         """
         t = _uv(targets, "targets")
         if refine:
@@ -392,9 +437,7 @@ def prepare(
     ((k, 2)) are the starting targets that preparing checks (pins not nearly collinear);
     by default each pin's place in the free map ([0, 1]² units), kept in ``p.targets``.
     """
-    vertices = np.ascontiguousarray(
-        _indices(np.asarray(pin_vertices).reshape(-1, 1), 1, "pin_vertices")[:, 0]
-    )
+    vertices = _vertex_list(pin_vertices, "pin_vertices")
     inner = _alof.PreparedPins(
         _positions(V),
         _indices(F, 3, "F"),

@@ -129,7 +129,7 @@ fn array3<'py>(py: Python<'py>, rows: &[[u32; 3]]) -> Bound<'py, PyArray2<i64>> 
 fn map_dict<'py>(
     py: Python<'py>,
     map: &Parameterization,
-    report_json: String,
+    report: &Report,
 ) -> PyResult<Bound<'py, PyDict>> {
     let arrays = map.obj_arrays();
     let clean = &map.mesh;
@@ -147,7 +147,9 @@ fn map_dict<'py>(
     d.set_item("faces", array3(py, &arrays.faces))?;
     d.set_item("vertex", PyArray1::from_vec(py, vertex))?;
     d.set_item("face", PyArray1::from_vec(py, face))?;
-    d.set_item("report", report_json)?;
+    d.set_item("report", json(report)?)?;
+    // What the CLI prints as warnings (cleaning, failed refinements, overlaps, constraints).
+    d.set_item("warnings", report.warnings())?;
     Ok(d)
 }
 
@@ -245,7 +247,7 @@ fn constraints_of(
             }
             let target = [uv[[k, 0]], uv[[k, 1]]];
             constraints.points.push(PointConstraint {
-                name: Some(format!("pin {k} (vertex {vertex})")),
+                name: Some(format!("pin {k}")),
                 ..PointConstraint::new(vertex as u64, target)
             });
         }
@@ -302,7 +304,7 @@ fn flatten<'py>(
     let mu = mu.or(file_mu).unwrap_or(DEFAULT_MU);
     let name = name.to_string();
     let (map, report) = py
-        .detach(move || -> anyhow::Result<(Parameterization, String)> {
+        .detach(move || -> anyhow::Result<(Parameterization, Report)> {
             let options = alof_cli::solve::options(&args);
             let output = PathBuf::new();
             if constrained {
@@ -325,7 +327,7 @@ fn flatten<'py>(
                     Duration::ZERO,
                 )
                 .with_constraints(section);
-                Ok((map, serde_json::to_string(&report)?))
+                Ok((map, report))
             } else {
                 let map = alof::parameterize(&mesh, &options)?;
                 let report = Report::new(
@@ -337,11 +339,11 @@ fn flatten<'py>(
                     Duration::ZERO,
                     Duration::ZERO,
                 );
-                Ok((map, serde_json::to_string(&report)?))
+                Ok((map, report))
             }
         })
         .map_err(py_err)?;
-    map_dict(py, &map, report)
+    map_dict(py, &map, &report)
 }
 
 /// `alof.atlas`: the packed atlas of `alof atlas`.
@@ -353,14 +355,22 @@ fn atlas<'py>(
     py: Python<'py>,
     vertices: PyReadonlyArray2<'py, f64>,
     faces: PyReadonlyArray2<'py, i64>,
-    resolution: u32,
-    padding: u32,
+    resolution: i64,
+    padding: i64,
     texels_per_unit: Option<f64>,
     max_stretch: f64,
     max_stretch_inf: f64,
     name: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let mesh = raw_mesh(&vertices, &faces)?;
+    // Values beyond u32 are refused here; the CLI's checks below name the bounds.
+    let to_u32 = |what: &str, x: i64| {
+        u32::try_from(x).map_err(|_| value_error(format!("{what}={x}: out of range")))
+    };
+    let (resolution, padding) = (
+        to_u32("resolution", resolution)?,
+        to_u32("padding", padding)?,
+    );
     let args = AtlasArgs {
         input: PathBuf::from(name),
         output: None,
@@ -387,7 +397,7 @@ fn atlas<'py>(
     })?;
     let name = name.to_string();
     let (map, report) = py
-        .detach(move || -> anyhow::Result<(Parameterization, String)> {
+        .detach(move || -> anyhow::Result<(Parameterization, Report)> {
             let atlas = alof::atlas(&mesh, &options)?;
             let report = Report::new(
                 &name,
@@ -399,10 +409,10 @@ fn atlas<'py>(
                 Duration::ZERO,
             )
             .with_atlas(AtlasJson::new(&atlas, &options));
-            Ok((atlas.map, serde_json::to_string(&report)?))
+            Ok((atlas.map, report))
         })
         .map_err(py_err)?;
-    map_dict(py, &map, report)
+    map_dict(py, &map, &report)
 }
 
 /// `alof.metrics`: the figures of `alof metrics` for any UV map (`uv_faces[t]` the UV
@@ -660,7 +670,7 @@ impl PreparedPins {
     ) -> PyResult<Bound<'py, PyDict>> {
         let constraints = self.with_targets(&targets)?;
         let (map, report) = py
-            .detach(|| -> anyhow::Result<(Parameterization, String)> {
+            .detach(|| -> anyhow::Result<(Parameterization, Report)> {
                 let prepared = self.cell.borrow_dependent();
                 prepared.check_targets(&constraints)?;
                 let start = Instant::now();
@@ -684,10 +694,10 @@ impl PreparedPins {
                     Duration::ZERO,
                 )
                 .with_constraints(section);
-                Ok((result, serde_json::to_string(&report)?))
+                Ok((result, report))
             })
             .map_err(py_err)?;
-        map_dict(py, &map, report)
+        map_dict(py, &map, &report)
     }
 
     /// The paper's real-time update for the pins at `targets` (k×2): one UV per row of the

@@ -1,7 +1,10 @@
 """The Python API on its own: analytic cases, array conventions, errors, threads, trimesh."""
 
+import os
+import pickle
 import threading
 import time
+import warnings
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -186,21 +189,38 @@ def test_two_threads_flatten_at_once_with_the_gil_released():
         np.testing.assert_array_equal(w, g)
     # While one thread flattens, this one keeps running Python code.
     done = threading.Event()
-    worker = threading.Thread(target=lambda: (alof.flatten(V1, F1), done.set()))
+    failure = []
+
+    def work():
+        try:
+            alof.flatten(V1, F1)
+        except BaseException as e:  # reported below, never a hang
+            failure.append(e)
+        finally:
+            done.set()
+
+    worker = threading.Thread(target=work)
     ticks, start = 0, time.perf_counter()
     worker.start()
-    while not done.is_set():
+    while not done.is_set() and time.perf_counter() - start < 120:
         ticks += 1
         time.sleep(0.001)
-    worker.join()
+    worker.join(timeout=120)
     elapsed = time.perf_counter() - start
+    assert not failure, failure
+    assert done.is_set(), "the solve did not end within 120 s"
     assert elapsed > 0.05, "the solve was too quick to tell"
     # Held GIL: about no tick at all; released: one per ~1 ms (a tenth of that is asked).
     assert ticks > 0.1 * elapsed / 0.001, (ticks, elapsed)
 
 
 def test_trimesh_interop(meshes):
-    trimesh = pytest.importorskip("trimesh")
+    try:
+        import trimesh
+    except ImportError:
+        if os.environ.get("ALOF_REQUIRE_MESHES") == "1":
+            raise
+        pytest.skip("SKIPPED: trimesh is not installed (pip install ./python[test])")
     tm = trimesh.load(meshes / "camelhead.off", process=False)
     m = alof.flatten(tm.vertices, tm.faces)
     out = trimesh.Trimesh(
@@ -219,3 +239,53 @@ def test_trimesh_interop(meshes):
     score = alof.metrics(back.vertices, back.faces, back.visual.uv, back.faces)
     assert abs(score["distortion"]["l2"] - m.distortion["l2"]) < 1e-5
     assert score["distortion"]["flipped"] == 0 and score["overlap"]["overlapping_pairs"] == 0
+
+
+def test_inputs_are_not_coerced_silently():
+    V, F = grid(6)
+    with pytest.raises(ValueError, match="integer"):
+        alof.flatten(V, F, pins={3.5: (0, 0), 1: (1, 1), 5: (0, 1)})
+    with pytest.raises(ValueError, match="integer vertex indices"):
+        alof.flatten(V, F, pins=[[1e20, 0, 0], [1, 1, 1], [5, 0, 1]])
+    with pytest.raises(ValueError, match=r"resolution=2.7: give an integer"):
+        alof.atlas(V, F, resolution=2.7)
+    with pytest.raises(ValueError, match=r"resolution=-1: out of range"):
+        alof.atlas(V, F, resolution=-1)
+    with pytest.raises(ValueError, match="1-D list of vertex indices"):
+        alof.prepare(V, F, [[0, 1], [2, 3]])
+    with pytest.raises(ValueError, match=r"F must have shape|no usable face"):
+        alof.flatten(V, [])
+    # refine as a bool
+    np.testing.assert_array_equal(alof.flatten(V, F, refine=False).uv, alof.flatten(V, F, refine="off").uv)
+
+
+def test_cleaning_changes_are_warnings():
+    V, F = grid(6)
+    F2 = np.vstack([F, F[:1]])  # a duplicate triangle, dropped by cleaning
+    with pytest.warns(alof.AlofWarning, match="1 duplicate triangles dropped"):
+        m = alof.flatten(V, F2)
+    assert m.warnings == ("1 duplicate triangles dropped",)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert alof.flatten(V, F).warnings == ()
+
+
+def test_mesh_pickles_and_prepared_arrays_are_read_only(tmp_path):
+    path = tmp_path / "sheet.off"
+    V, F = grid(5)
+    path.write_text(
+        "OFF\n%d %d 0\n" % (len(V), len(F))
+        + "".join("%r %r %r\n" % tuple(float(x) for x in v) for v in V)
+        + "".join("3 %d %d %d\n" % tuple(f) for f in F)
+    )
+    mesh = alof.read(path)
+    back = pickle.loads(pickle.dumps(mesh))
+    np.testing.assert_array_equal(back.V, V)
+    np.testing.assert_array_equal(back.F, F)
+    assert back.report == mesh.report
+    p = alof.prepare(V, F, [0, 5, 35])
+    live = p.solve(p.targets, refine=False)
+    with pytest.raises(ValueError, match="read-only"):
+        live.uv_faces[0, 0] = 1
+    live.uv[0, 0] = 5.0  # its own
+    assert p.solve(p.targets, refine=False).uv[0, 0] != 5.0

@@ -20,8 +20,8 @@ def run_cli(cli, *args):
 
 def assert_same_map(m: alof.Map, obj_path, report_path=None):
     V, uv, faces, uv_faces = read_obj_with_uv(obj_path)
-    assert m.uv.shape == uv.shape
-    assert np.max(np.abs(m.uv - uv), initial=0.0) <= 1e-12
+    # The OBJ's numbers read back to the identical f64: the same UVs, bit for bit.
+    np.testing.assert_array_equal(m.uv, uv)
     np.testing.assert_array_equal(m.uv_faces, uv_faces)
     np.testing.assert_array_equal(m.faces, faces)
     # Each UV row's input vertex is the OBJ's `v` of the same corner.

@@ -6,7 +6,8 @@
 //! 1. **Rust**: [`alof::parameterize`] in-process on the mesh read by [`alof::io::read_path`],
 //!    default options; time = wall time of that one call.
 //! 2. **Python**: `bench/python/time_flatten.py MESH` in a fresh interpreter (`--python`, an
-//!    environment where `pip install ./python` was run); time = the script's
+//!    environment where `pip install ./python` was run); after one untimed call (the Rust
+//!    side is as warm from its second round on), time = the script's
 //!    `time.perf_counter()` around `alof.flatten(V, F)` alone (array conversion, the same
 //!    solve, the JSON report, the result arrays; no start-up, import or file I/O).
 //!
