@@ -15,8 +15,16 @@ pub enum Location {
     Line(usize),
     /// A byte offset into the (decompressed) stream, 0-based.
     Byte(u64),
-    /// The end of the file (something was missing).
+    /// The end of the file (something was missing), or the file as a whole.
     EndOfFile,
+    /// An element of a structured document (glTF): its kind (`"accessor"`, `"mesh"`,
+    /// `"buffer"`…) and, for an element of an array, its 0-based index.
+    Element {
+        /// The kind of element, as glTF names it in the singular.
+        kind: &'static str,
+        /// Its index in the document's array of that kind (`None`: a single element).
+        index: Option<u64>,
+    },
 }
 
 impl fmt::Display for Location {
@@ -25,6 +33,11 @@ impl fmt::Display for Location {
             Location::Line(line) => write!(f, "line {line}"),
             Location::Byte(byte) => write!(f, "byte {byte}"),
             Location::EndOfFile => f.write_str("end of file"),
+            Location::Element {
+                kind,
+                index: Some(i),
+            } => write!(f, "{kind} {i}"),
+            Location::Element { kind, index: None } => f.write_str(kind),
         }
     }
 }
@@ -44,8 +57,8 @@ pub enum ReadError {
     },
     /// The file name does not tell a format alof reads.
     #[error(
-        "{}: unknown mesh format: expected a file name ending in .obj, .off, .ply or .stl \
-         (optionally followed by .gz)",
+        "{}: unknown mesh format: expected a file name ending in .obj, .off, .ply, .stl, .glb \
+         or .gltf (optionally followed by .gz)",
         path.display()
     )]
     UnknownFormat {

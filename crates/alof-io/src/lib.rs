@@ -54,6 +54,8 @@
 
 mod binary;
 mod error;
+mod gltf_read;
+mod gltf_write;
 mod gz;
 mod obj;
 mod off;
@@ -64,12 +66,17 @@ mod stl;
 #[cfg(test)]
 mod test_support;
 mod text;
+mod weld;
 mod write;
 
 pub use error::{Location, ReadError, WriteError};
+pub use gltf_write::{
+    GltfContainer, gltf_with_uv_bytes, gltf_with_uv_to_writer, write_gltf_with_uv,
+};
 pub use obj::UvLayer;
 pub use raw::{Format, RawMesh};
 pub use source::{
-    format_from_path, read_bytes, read_obj_bytes_with_uv, read_obj_with_uv, read_path,
+    format_from_path, read_bytes, read_gltf_bytes_with_uv, read_obj_bytes_with_uv,
+    read_obj_with_uv, read_path,
 };
 pub use write::{ObjWithUv, obj_with_uv_to_writer, write_atomic, write_obj_with_uv};

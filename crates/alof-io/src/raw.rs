@@ -14,24 +14,44 @@ pub enum Format {
     Ply,
     /// Stereolithography (ascii or binary).
     Stl,
+    /// glTF 2.0 binary container (`.glb`). The glTF reader tells GLB from JSON by the magic
+    /// bytes, so either name reads either form.
+    Glb,
+    /// glTF 2.0 JSON (`.gltf`), its buffers embedded as data URIs or in files beside it.
+    Gltf,
 }
 
 impl Format {
-    /// The usual file extension, without the dot (`"obj"`, `"off"`, `"ply"`, `"stl"`).
+    /// The usual file extension, without the dot (`"obj"`, `"off"`, `"ply"`, `"stl"`,
+    /// `"glb"`, `"gltf"`).
     pub fn extension(self) -> &'static str {
         match self {
             Format::Obj => "obj",
             Format::Off => "off",
             Format::Ply => "ply",
             Format::Stl => "stl",
+            Format::Glb => "glb",
+            Format::Gltf => "gltf",
         }
+    }
+
+    /// True for the two glTF forms.
+    pub fn is_gltf(self) -> bool {
+        matches!(self, Format::Glb | Format::Gltf)
     }
 
     /// The format for a file extension without the dot, ignoring case (`"OBJ"` → `Obj`).
     pub fn from_extension(extension: &str) -> Option<Format> {
-        [Format::Obj, Format::Off, Format::Ply, Format::Stl]
-            .into_iter()
-            .find(|f| extension.eq_ignore_ascii_case(f.extension()))
+        [
+            Format::Obj,
+            Format::Off,
+            Format::Ply,
+            Format::Stl,
+            Format::Glb,
+            Format::Gltf,
+        ]
+        .into_iter()
+        .find(|f| extension.eq_ignore_ascii_case(f.extension()))
     }
 }
 
@@ -42,6 +62,8 @@ impl std::fmt::Display for Format {
             Format::Off => "OFF",
             Format::Ply => "PLY",
             Format::Stl => "STL",
+            Format::Glb => "GLB",
+            Format::Gltf => "glTF",
         })
     }
 }

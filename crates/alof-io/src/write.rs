@@ -178,7 +178,8 @@ pub fn obj_with_uv_to_writer(w: &mut dyn Write, obj: &ObjWithUv) -> io::Result<(
     out.w.flush()
 }
 
-fn validate(obj: &ObjWithUv, with_uv: bool) -> io::Result<()> {
+/// Checks `obj`'s lengths and indices (`InvalidInput` naming the first bad element).
+pub(crate) fn validate(obj: &ObjWithUv, with_uv: bool) -> io::Result<()> {
     let invalid = |m: String| Err(io::Error::new(io::ErrorKind::InvalidInput, m));
     if with_uv && obj.face_uv.len() != obj.faces.len() {
         return invalid(format!(

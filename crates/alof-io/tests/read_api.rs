@@ -96,7 +96,7 @@ fn path_errors_are_clear() {
     assert!(matches!(e, ReadError::UnknownFormat { .. }), "{e:?}");
     assert!(
         e.to_string().contains(
-            "unknown mesh format: expected a file name ending in .obj, .off, .ply or .stl"
+            "unknown mesh format: expected a file name ending in .obj, .off, .ply, .stl, .glb or .gltf"
         ),
         "{e}"
     );

@@ -4,12 +4,22 @@
 
 use std::io::Write;
 
-use alof_io::{Format, RawMesh, ReadError, read_bytes, read_obj_bytes_with_uv};
+use alof_io::{
+    Format, GltfContainer, ObjWithUv, RawMesh, ReadError, gltf_with_uv_bytes, read_bytes,
+    read_gltf_bytes_with_uv, read_obj_bytes_with_uv,
+};
 use flate2::Compression;
 use flate2::write::GzEncoder;
 use proptest::prelude::*;
 
-const FORMATS: [Format; 4] = [Format::Obj, Format::Off, Format::Ply, Format::Stl];
+const FORMATS: [Format; 6] = [
+    Format::Obj,
+    Format::Off,
+    Format::Ply,
+    Format::Stl,
+    Format::Glb,
+    Format::Gltf,
+];
 
 fn fuzz_cases() -> u32 {
     std::env::var("ALOF_FUZZ_CASES")
@@ -45,7 +55,16 @@ fn check_all(bytes: &[u8]) -> Result<(), TestCaseError> {
     for format in FORMATS {
         check(read_bytes(bytes, format, "fuzz"))?;
     }
-    match read_obj_bytes_with_uv(bytes, "fuzz.obj") {
+    for read_with_uv in [read_obj_bytes_with_uv, read_gltf_bytes_with_uv] {
+        check_with_uv(read_with_uv(bytes, "fuzz"))?;
+    }
+    Ok(())
+}
+
+fn check_with_uv(
+    result: Result<(RawMesh, Option<alof_io::UvLayer>), ReadError>,
+) -> Result<(), TestCaseError> {
+    match result {
         Ok((mesh, uv)) => {
             prop_assert_eq!(mesh.check_invariants(), Ok(()));
             if let Some(uv) = uv {
@@ -64,6 +83,28 @@ fn check_all(bytes: &[u8]) -> Result<(), TestCaseError> {
 
 fn le_or_be(big: bool, v: [u8; 4]) -> [u8; 4] {
     if big { [v[3], v[2], v[1], v[0]] } else { v }
+}
+
+/// A glTF of two triangles with a seam, in the given container, as alof writes it.
+fn gltf_seed(container: GltfContainer) -> Vec<u8> {
+    let positions = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [1.0, 1.0, 0.5],
+    ];
+    let uv = [[0.0, 0.0], [0.5, 0.0], [0.0, 0.5], [0.6, 0.6], [1.0, 0.5]];
+    gltf_with_uv_bytes(
+        &ObjWithUv {
+            comment: "seed",
+            positions: &positions,
+            uv: &uv,
+            faces: &[[0, 1, 2], [1, 3, 2]],
+            face_uv: &[[0, 1, 2], [4, 3, 2]],
+        },
+        container,
+    )
+    .unwrap()
 }
 
 /// Small valid files of every format and encoding.
@@ -142,6 +183,8 @@ fn seeds() -> Vec<(Format, Vec<u8>)> {
         }
         out.push((Format::Stl, stl));
     }
+    out.push((Format::Glb, gltf_seed(GltfContainer::Binary)));
+    out.push((Format::Gltf, gltf_seed(GltfContainer::Embedded)));
     out
 }
 
@@ -237,7 +280,7 @@ proptest! {
 
     #[test]
     fn arbitrary_bytes_behind_magic_numbers_never_panic(
-        prefix in prop::sample::select(vec![&b"ply\nformat binary_little_endian 1.0\n"[..], b"ply\nformat ascii 1.0\nelement vertex 3\n", b"OFF BINARY\n", b"OFF\n", b"solid ", b"\x1f\x8b", b"v 1 2 3\nf "]),
+        prefix in prop::sample::select(vec![&b"ply\nformat binary_little_endian 1.0\n"[..], b"ply\nformat ascii 1.0\nelement vertex 3\n", b"OFF BINARY\n", b"OFF\n", b"solid ", b"\x1f\x8b", b"v 1 2 3\nf ", b"glTF\x02\0\0\0", b"{\"asset\":{\"version\":\"2.0\"},\"buffers\":[{\"byteLength\":"]),
         bytes in prop::collection::vec(any::<u8>(), 0..600),
     ) {
         let mut data = prefix.to_vec();
@@ -290,6 +333,14 @@ fn lying_headers_fail_fast_without_allocating() {
             v.extend(u32::MAX.to_le_bytes());
             v
         }),
+        (Format::Glb, {
+            let mut v = b"glTF\x02\0\0\0\x14\0\0\0".to_vec();
+            v.extend(u32::MAX.to_le_bytes());
+            v.extend(b"JSON");
+            v
+        }),
+        (Format::Gltf, br#"{"asset": {"version": "2.0"}, "buffers": [{"byteLength": 18446744073709551615, "uri": "data:,"}], "bufferViews": [{"buffer": 0, "byteLength": 18446744073709551615, "byteStride": 4}], "accessors": [{"bufferView": 0, "componentType": 5126, "count": 18446744073709551615, "type": "VEC3"}], "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}]}"#.to_vec()),
+        (Format::Gltf, br#"{"asset": {"version": "2.0"}, "buffers": [{"byteLength": 12, "uri": "data:;base64,AAAAAAAAAAAAAAAA"}], "bufferViews": [{"buffer": 0, "byteLength": 12}], "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4000000000, "type": "VEC3"}], "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}]}"#.to_vec()),
     ];
     for (format, bytes) in cases {
         let start = std::time::Instant::now();
