@@ -17,16 +17,18 @@ pub struct Cli {
 /// Subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Parameterize a mesh file (OBJ, OFF, PLY, STL, optionally .gz) and write OBJ with UVs.
+    /// Parameterize a mesh file (OBJ, OFF, PLY, STL, glTF, optionally .gz) and write OBJ or glTF
+    /// with UVs.
     Flatten(FlattenArgs),
     /// Make a texture atlas of any mesh (closed, with handles, non-manifold, several parts):
     /// charts cut where the stretch would exceed a bound, packed with padding into [0, 1]².
     Atlas(AtlasArgs),
     /// Run the whole job on a built-in procedural mesh (a bumpy sheet with holes).
     Demo(DemoArgs),
-    /// Score any UV map (OBJ with vt): distortion, charts, overlaps.
+    /// Score any UV map (OBJ with vt, glTF with TEXCOORD_0): distortion, charts, overlaps.
     Metrics(MetricsArgs),
-    /// Draw a UV map (OBJ with vt): stretch-coloured layout (PNG/SVG), checkerboard 3D views.
+    /// Draw a UV map (OBJ with vt, glTF with TEXCOORD_0): stretch-coloured layout (PNG/SVG),
+    /// checkerboard 3D views.
     Render(RenderArgs),
     /// Interactive editor: a local web page to pin, drag and save constraints (127.0.0.1 only).
     Edit(EditArgs),
@@ -178,10 +180,12 @@ pub struct OutputArgs {
 /// `alof flatten`.
 #[derive(Debug, Args)]
 pub struct FlattenArgs {
-    /// Input mesh: .obj, .off, .ply, .stl, each optionally .gz.
+    /// Input mesh: .obj, .off, .ply, .stl, .glb, .gltf, each optionally .gz.
     pub input: PathBuf,
-    /// Output OBJ (default: the input's name with `.uv.obj`, beside it).
-    #[arg(short, long, value_name = "OUT.obj")]
+    /// Output mesh with UVs, format by extension: .obj, .glb (binary glTF) or .gltf (glTF
+    /// JSON, buffer embedded); glTF splits vertices at seams and stores v as 1 − v (default:
+    /// the input's name with `.uv.obj`, beside it).
+    #[arg(short, long, value_name = "OUT.obj|.glb|.gltf")]
     pub output: Option<PathBuf>,
     /// Pin input vertex VERTEX (0-based, the input file's numbering) at (U, V) in the output's
     /// UV units; repeatable. With constraints the UVs are not refit into [0, 1]².
@@ -201,10 +205,12 @@ pub struct FlattenArgs {
 /// `alof atlas`.
 #[derive(Debug, Args)]
 pub struct AtlasArgs {
-    /// Input mesh: .obj, .off, .ply, .stl, each optionally .gz.
+    /// Input mesh: .obj, .off, .ply, .stl, .glb, .gltf, each optionally .gz.
     pub input: PathBuf,
-    /// Output OBJ (default: the input's name with `.uv.obj`, beside it).
-    #[arg(short, long, value_name = "OUT.obj")]
+    /// Output mesh with UVs, format by extension: .obj, .glb (binary glTF) or .gltf (glTF
+    /// JSON, buffer embedded); glTF splits vertices at seams and stores v as 1 − v (default:
+    /// the input's name with `.uv.obj`, beside it).
+    #[arg(short, long, value_name = "OUT.obj|.glb|.gltf")]
     pub output: Option<PathBuf>,
     /// Side of the square atlas in texels (16 to 8192).
     #[arg(long, default_value_t = 1024, value_name = "N")]
@@ -231,8 +237,13 @@ pub struct AtlasArgs {
 /// `alof demo`.
 #[derive(Debug, Args)]
 pub struct DemoArgs {
-    /// Output OBJ.
-    #[arg(short, long, value_name = "OUT.obj", default_value = "demo.obj")]
+    /// Output mesh with UVs: .obj, .glb or .gltf (format by extension).
+    #[arg(
+        short,
+        long,
+        value_name = "OUT.obj|.glb|.gltf",
+        default_value = "demo.obj"
+    )]
     pub output: PathBuf,
     /// Approximate vertex count of the procedural mesh.
     #[arg(long, default_value_t = 5000)]
@@ -248,7 +259,8 @@ pub struct DemoArgs {
 /// `alof metrics`.
 #[derive(Debug, Args)]
 pub struct MetricsArgs {
-    /// OBJ file (optionally .gz) whose faces reference texture coordinates (`f v/vt …`).
+    /// OBJ file (optionally .gz) whose faces reference texture coordinates (`f v/vt …`), or a
+    /// glTF file (.glb, .gltf) whose triangles have TEXCOORD_0.
     pub input: PathBuf,
     /// Also write the figures as JSON to this file (`-`: to standard output, the summary then
     /// goes to standard error).
@@ -259,7 +271,8 @@ pub struct MetricsArgs {
 /// `alof render`.
 #[derive(Debug, Args)]
 pub struct RenderArgs {
-    /// OBJ file (optionally .gz) whose faces reference texture coordinates (`f v/vt …`).
+    /// OBJ file (optionally .gz) whose faces reference texture coordinates (`f v/vt …`), or a
+    /// glTF file (.glb, .gltf) whose triangles have TEXCOORD_0.
     pub input: PathBuf,
     /// Write the UV layout, triangles coloured by stretch, here (.png or .svg).
     #[arg(long, value_name = "LAYOUT.png|.svg")]
@@ -307,15 +320,17 @@ pub enum WireframeArg {
 /// `alof edit`.
 #[derive(Debug, Args)]
 pub struct EditArgs {
-    /// Input mesh: .obj, .off, .ply, .stl, each optionally .gz.
+    /// Input mesh: .obj, .off, .ply, .stl, .glb, .gltf, each optionally .gz.
     pub input: PathBuf,
     /// Constraints to start from (JSON, see docs/constraints.md).
     #[arg(long, value_name = "FILE.json")]
     pub constraints: Option<PathBuf>,
-    /// Where Save writes the OBJ (default: the input's name with `.uv.obj`, beside it).
-    #[arg(short, long, value_name = "OUT.obj")]
+    /// Where Save writes the mesh with UVs: .obj, .glb or .gltf (default: the input's name with
+    /// `.uv.obj`, beside it).
+    #[arg(short, long, value_name = "OUT.obj|.glb|.gltf")]
     pub output: Option<PathBuf>,
-    /// Where Save writes the constraints (default: OUT with `.constraints.json` for `.obj`).
+    /// Where Save writes the constraints (default: OUT with `.constraints.json` for its
+    /// extension).
     #[arg(long, value_name = "FILE.json")]
     pub save_constraints: Option<PathBuf>,
     /// TCP port on 127.0.0.1 (default 0: a free port chosen by the system).

@@ -14,6 +14,8 @@ use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
+use alof::io::GltfContainer;
+
 use crate::error::BadInput;
 
 /// True for `-`, the path that means standard output (`--json -`).
@@ -30,12 +32,39 @@ pub fn default_output(input: &Path) -> PathBuf {
     let mut stem = name.as_str();
     for _ in 0..2 {
         if let Some((s, ext)) = stem.rsplit_once('.')
-            && ["gz", "obj", "off", "ply", "stl"].contains(&ext.to_ascii_lowercase().as_str())
+            && ["gz", "obj", "off", "ply", "stl", "glb", "gltf"]
+                .contains(&ext.to_ascii_lowercase().as_str())
         {
             stem = s;
         }
     }
     input.with_file_name(format!("{stem}.uv.obj"))
+}
+
+/// The file format of a UV-mapped mesh output, from its file name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MeshOutput {
+    /// `.obj`: Wavefront OBJ with `vt` (the input's vertex numbering kept).
+    Obj,
+    /// `.glb` or `.gltf`: glTF 2.0 (vertices split at seams, v flipped; docs/output.md).
+    Gltf(GltfContainer),
+}
+
+/// The format `path` (given with `flag`) asks for: `.obj`, `.glb` or `.gltf`, in any case;
+/// anything else is bad input, reported before any work.
+pub fn mesh_output(flag: &str, path: &Path) -> Result<MeshOutput> {
+    if let Some(container) = GltfContainer::from_path(path) {
+        return Ok(MeshOutput::Gltf(container));
+    }
+    match path.extension() {
+        Some(e) if e.eq_ignore_ascii_case("obj") => Ok(MeshOutput::Obj),
+        _ => Err(BadInput(format!(
+            "{flag} {}: unknown output format: give a file name ending in .obj (OBJ), .glb \
+             (binary glTF) or .gltf (glTF JSON, buffer embedded)",
+            path.display()
+        ))
+        .into()),
+    }
 }
 
 /// The folder a file path writes into (`.` for a bare file name).
@@ -302,6 +331,31 @@ mod tests {
             default_output(Path::new("m.v2.OBJ")),
             PathBuf::from("m.v2.uv.obj")
         );
+        assert_eq!(
+            default_output(Path::new("d/scene.glb")),
+            PathBuf::from("d/scene.uv.obj")
+        );
+    }
+
+    #[test]
+    fn mesh_output_by_extension() {
+        assert_eq!(
+            mesh_output("-o", Path::new("a.OBJ")).unwrap(),
+            MeshOutput::Obj
+        );
+        assert_eq!(
+            mesh_output("-o", Path::new("d/a.glb")).unwrap(),
+            MeshOutput::Gltf(GltfContainer::Binary)
+        );
+        assert_eq!(
+            mesh_output("-o", Path::new("a.Gltf")).unwrap(),
+            MeshOutput::Gltf(GltfContainer::Embedded)
+        );
+        for bad in ["a.txt", "a", "a.obj.gz", "a.ply"] {
+            let e = mesh_output("-o", Path::new(bad)).unwrap_err().to_string();
+            assert!(e.contains("unknown output format"), "{bad}: {e}");
+            assert!(e.starts_with(&format!("-o {bad}: ")), "{e}");
+        }
     }
 
     #[test]

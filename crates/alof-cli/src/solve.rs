@@ -1,8 +1,8 @@
 //! The run shared by `alof flatten` (free or constrained) and `alof demo`: library options
-//! from the flags, the parameterization, and its outputs (the OBJ, the `--png` pictures, the
-//! JSON report, the summary).
+//! from the flags, the parameterization, and its outputs (the OBJ or glTF, the `--png`
+//! pictures, the JSON report, the summary).
 //!
-//! The OBJ and the pictures are made from the same arrays ([`UvMapArrays`]), so that
+//! The mesh file and the pictures are made from the same arrays ([`UvMapArrays`]), so that
 //! `flatten --png` draws exactly what `alof render` draws from the written OBJ (seams as
 //! seams: the 3D triangles index the input's vertices, the UV triangles the cut mesh's).
 
@@ -13,17 +13,21 @@ use anyhow::{Context, Result};
 
 use alof::CleanOptions;
 use alof::CutMode;
-use alof::io::{ObjWithUv, RawMesh, write_obj_with_uv};
+use alof::io::{ObjWithUv, RawMesh, write_gltf_with_uv, write_obj_with_uv};
 use alof::{Energy, ObjArrays, RefineOptions};
 use alof::{Options, Parameterization, UvScale, parameterize};
 
 use crate::args::{CutArg, EnergyArg, OutputArgs, SolveArgs, UvScaleArg};
-use crate::output::{Console, Progress, check_outputs, is_stdout, png_prefix_paths, write_json};
+use crate::output::{
+    Console, MeshOutput, Progress, check_outputs, is_stdout, mesh_output, png_prefix_paths,
+    write_json,
+};
 use crate::pictures::{title_of, uv_mesh, write_png_pair};
 use crate::report::Report;
 
 /// Checks, before any work, every file the run will write (`-o`, `--json`, both `--png`
-/// pictures) against the `inputs` and each other, and that each can be written.
+/// pictures) against the `inputs` and each other, that each can be written, and that `-o`
+/// names a mesh format (`.obj`, `.glb`, `.gltf`).
 pub fn check_run_outputs(inputs: &[(&str, &Path)], output: &Path, out: &OutputArgs) -> Result<()> {
     let mut outputs: Vec<(&str, &Path)> = vec![("-o", output)];
     if let Some(json) = out.json.as_deref().filter(|p| !is_stdout(p)) {
@@ -34,7 +38,9 @@ pub fn check_run_outputs(inputs: &[(&str, &Path)], output: &Path, out: &OutputAr
         outputs.push(("--png", layout));
         outputs.push(("--png", checker));
     }
-    check_outputs(inputs, &outputs)
+    check_outputs(inputs, &outputs)?;
+    mesh_output("-o", output)?;
+    Ok(())
 }
 
 /// Library options from the command line.
@@ -75,31 +81,43 @@ fn uv_map_arrays(result: &Parameterization) -> UvMapArrays {
     result.obj_arrays()
 }
 
-/// Writes the OBJ (atomically): every input vertex (`v`, full precision, the user's
-/// numbering), then [`UvMapArrays`] as `vt` and `f v/vt`.
+/// Writes the mesh file (atomically), in the format of `output`'s extension ([`mesh_output`]).
+/// OBJ: every input vertex (`v`, full precision, the user's numbering), then [`UvMapArrays`] as
+/// `vt` and `f v/vt`. glTF: the same arrays with vertices split at seams (docs/output.md).
 fn write_arrays(raw: &RawMesh, map: &UvMapArrays, name: &str, output: &Path) -> Result<()> {
-    let comment = format!(
-        "alof {} — UV parameterization of {name}\n\
-         v: the input's {} vertices in its own order; vt: one per vertex of the cleaned mesh \
-         (one per side of a seam); f: the {} kept triangles in input face order",
-        env!("CARGO_PKG_VERSION"),
-        raw.positions.len(),
-        map.faces.len()
-    );
-    write_obj_with_uv(
-        output,
-        &ObjWithUv {
-            comment: &comment,
-            positions: &raw.positions,
-            uv: &map.uv,
-            faces: &map.faces,
-            face_uv: &map.face_uv,
-        },
-    )?;
+    let format = mesh_output("-o", output)?;
+    let comment = match format {
+        MeshOutput::Obj => format!(
+            "alof {} — UV parameterization of {name}\n\
+             v: the input's {} vertices in its own order; vt: one per vertex of the cleaned \
+             mesh (one per side of a seam); f: the {} kept triangles in input face order",
+            env!("CARGO_PKG_VERSION"),
+            raw.positions.len(),
+            map.faces.len()
+        ),
+        MeshOutput::Gltf(_) => format!(
+            "alof {} — UV parameterization of {name}: the {} kept triangles in input face \
+             order; one vertex per (input vertex, UV) pair, in order of first use; \
+             TEXCOORD_0 = (u, 1 - v)",
+            env!("CARGO_PKG_VERSION"),
+            map.faces.len()
+        ),
+    };
+    let mesh = ObjWithUv {
+        comment: &comment,
+        positions: &raw.positions,
+        uv: &map.uv,
+        faces: &map.faces,
+        face_uv: &map.face_uv,
+    };
+    match format {
+        MeshOutput::Obj => write_obj_with_uv(output, &mesh)?,
+        MeshOutput::Gltf(container) => write_gltf_with_uv(output, &mesh, container)?,
+    }
     Ok(())
 }
 
-/// Writes the OBJ of `result` (see [`UvMapArrays`]); also the editor's Save.
+/// Writes the mesh file of `result` (see [`UvMapArrays`]); also the editor's Save.
 pub fn write_result(
     raw: &RawMesh,
     result: &Parameterization,
@@ -137,9 +155,10 @@ pub fn solve_and_write(
     )
 }
 
-/// Writes a run's outputs, each checked beforehand by the command: the OBJ, the pictures
-/// (`--png`), then the report made by `report` from the OBJ's write time (JSON with `--json`,
-/// warnings and summary unless `--quiet`); shared by the free and the constrained runs.
+/// Writes a run's outputs, each checked beforehand by the command: the mesh file (OBJ or
+/// glTF), the pictures (`--png`), then the report made by `report` from the mesh file's write
+/// time (JSON with `--json`, warnings and summary unless `--quiet`); shared by the free and the
+/// constrained runs.
 pub fn write_outputs(
     raw: &RawMesh,
     result: &Parameterization,
@@ -157,7 +176,7 @@ pub fn write_outputs(
     let pictures = match &out.png {
         Some(prefix) => {
             progress.stage("drawing the pictures");
-            // The arrays of the OBJ just written, drawn as `alof render` draws that file.
+            // The arrays of the file just written, drawn as `alof render` draws that file.
             let mesh = uv_mesh(
                 &raw.positions,
                 &map.faces,

@@ -27,7 +27,7 @@ use alof::{Options, UvScale};
 
 use crate::args::{EditArgs, RefineArg};
 use crate::error::BadInput;
-use crate::output::{check_outputs, default_output};
+use crate::output::{check_outputs, default_output, mesh_output};
 
 use state::{SavePaths, Session, StateError};
 
@@ -38,7 +38,13 @@ pub fn default_constraints_path(obj: &Path) -> PathBuf {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let stem = match name.rsplit_once('.') {
-        Some((s, ext)) if ext.eq_ignore_ascii_case("obj") => s.to_string(),
+        Some((s, ext))
+            if ["obj", "glb", "gltf"]
+                .iter()
+                .any(|e| ext.eq_ignore_ascii_case(e)) =>
+        {
+            s.to_string()
+        }
         _ => name.clone(),
     };
     obj.with_file_name(format!("{stem}.constraints.json"))
@@ -70,6 +76,7 @@ pub fn run(args: &EditArgs) -> Result<()> {
         &[("input mesh", &args.input)],
         &[("-o", &obj), ("--save-constraints", &constraints_path)],
     )?;
+    mesh_output("-o", &obj)?;
     let (constraints, file_mu) = match &args.constraints {
         Some(p) => crate::pins::read_constraints_file(p)?,
         None => (Constraints::default(), None),

@@ -1,9 +1,11 @@
-//! Writing a [`Parameterization`] as OBJ in the input's own vertex numbering.
+//! Writing a [`Parameterization`] as OBJ in the input's own vertex numbering, or as glTF.
 
 use std::path::Path;
 
 use super::Parameterization;
-use crate::io::{ObjWithUv, RawMesh, WriteError, write_obj_with_uv};
+use crate::io::{
+    GltfContainer, ObjWithUv, RawMesh, WriteError, write_gltf_with_uv, write_obj_with_uv,
+};
 
 /// A map as the OBJ stores it: one UV per vertex of [`Parameterization::mesh`] (non-finite
 /// ones as (0, 0)), and per triangle with UVs, in input face order, its corners as input
@@ -51,6 +53,32 @@ impl Parameterization {
                 faces: &faces,
                 face_uv: &face_uv,
             },
+        )
+    }
+
+    /// Writes the map as glTF 2.0 (atomically), `.glb` or `.gltf` as `container` says: the
+    /// arrays of [`Parameterization::write_obj`], with vertices split at seams, `TEXCOORD_0` =
+    /// (u, 1 − v) and area-weighted normals (conventions: [`crate::io::gltf_with_uv_to_writer`]).
+    /// The input's vertex numbering is not kept (glTF vertices are numbered in order of first
+    /// use); `raw` is the mesh this map was made from.
+    pub fn write_gltf(
+        &self,
+        raw: &RawMesh,
+        path: &Path,
+        container: GltfContainer,
+    ) -> Result<(), WriteError> {
+        let comment = format!("alof {} — UV parameterization", env!("CARGO_PKG_VERSION"));
+        let ObjArrays { uv, faces, face_uv } = self.obj_arrays();
+        write_gltf_with_uv(
+            path,
+            &ObjWithUv {
+                comment: &comment,
+                positions: &raw.positions,
+                uv: &uv,
+                faces: &faces,
+                face_uv: &face_uv,
+            },
+            container,
         )
     }
 
