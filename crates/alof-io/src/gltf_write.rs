@@ -17,11 +17,14 @@
 //!   it (so both sides of a seam get the same normal), normalized; a vertex whose sum is zero
 //!   or not finite (only degenerate faces around it) gets (0, 0, 1). Always unit length.
 //! * **`POSITION`** in f32, with the exact `min`/`max` of the written values. When the
-//!   bounding box's centre is farther from the origin than the box's diagonal is long
-//!   (georeferenced data such as UTM coordinates, ~1e6), the centre rounded to f32 goes into the
-//!   node's `translation` and `POSITION` holds the offsets from it, computed in f64 and then
-//!   rounded: f32 then keeps ~7 digits of the mesh's own size instead of the coordinates'
-//!   magnitude. Otherwise there is no translation and `POSITION` holds the positions.
+//!   bounding box's centre is farther from the origin than the box's diagonal is long (CAD parts
+//!   placed away from the origin, georeferenced data such as UTM coordinates, ~1e6), the centre
+//!   goes into the node's `translation` and `POSITION` holds the offsets from it, computed in
+//!   f64 and then rounded: f32 then keeps ~7 digits of the mesh's own size instead of the
+//!   coordinates' magnitude. The translation is the centre rounded to a multiple of a power of
+//!   two no larger than the diagonal, so that it is exact in f32 and its decimal form in the
+//!   JSON reads back exactly in f64 too. Otherwise there is no translation and `POSITION`
+//!   holds the positions.
 //! * **Indices**: `UNSIGNED_SHORT` when there are at most 65 535 vertices (the largest index
 //!   is then below the primitive restart value 65 535), `UNSIGNED_INT` otherwise; mode
 //!   `TRIANGLES`.
@@ -242,7 +245,14 @@ fn vertex_data(mesh: &ObjWithUv, split: &Split, with_uv: bool) -> io::Result<Ver
         let diagonal = (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt();
         let distance = centre.iter().map(|c| c * c).sum::<f64>().sqrt();
         if distance > diagonal {
-            let t = centre.map(|c| c as f32);
+            // A multiple of a power of two q ≤ the diagonal: exact in f32 (up to 2²⁴·q) and
+            // short in decimal, so that a reader parsing the JSON in f64 gets the same value.
+            let q = if diagonal > 0.0 {
+                2f64.powi(diagonal.log2().floor() as i32)
+            } else {
+                1.0
+            };
+            let t = centre.map(|c| ((c / q).round() * q) as f32);
             origin = t.map(f64::from);
             translation = Some(t);
         }
