@@ -118,7 +118,7 @@ pub fn run(args: &MetricsArgs) -> Result<()> {
     let (raw, layer) = read_uv_map(
         &args.input,
         "`alof metrics` scores a UV map, an OBJ file whose faces reference `vt` lines \
-         (`f v/vt …` or `f v/vt/vn …`)",
+         (`f v/vt …` or `f v/vt/vn …`) or a glTF file with `TEXCOORD_0`",
     )?;
     let read = start.elapsed();
     let s = score(&raw, &layer);

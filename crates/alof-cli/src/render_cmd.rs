@@ -69,7 +69,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let (raw, layer) = read_uv_map(
         &args.input,
         "`alof render` draws a UV map, an OBJ file whose faces reference `vt` lines \
-         (`f v/vt …` or `f v/vt/vn …`); flatten the mesh first (`alof flatten MESH -o OUT.obj \
+         (`f v/vt …` or `f v/vt/vn …`) or a glTF file with `TEXCOORD_0`; flatten the mesh first (`alof flatten MESH -o OUT.obj \
          --png PREFIX` draws the result directly)",
     )?;
     let read_ms = start.elapsed().as_secs_f64() * 1e3;

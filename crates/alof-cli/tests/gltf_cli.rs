@@ -337,7 +337,10 @@ fn gltf_outputs_hold_the_obj_outputs_map() {
                 ("linf", 1e-2),
             ] {
                 let (x, y) = (a[f].as_f64().unwrap(), b[f].as_f64().unwrap());
-                assert!((x - y).abs() <= tolerance * x.abs(), "{name}: {f} {x} vs {y}");
+                assert!(
+                    (x - y).abs() <= tolerance * x.abs(),
+                    "{name}: {f} {x} vs {y}"
+                );
             }
             for f in ["flipped", "triangles"] {
                 assert_eq!(a[f], b[f], "{name}: {f}");

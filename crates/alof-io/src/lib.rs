@@ -1,11 +1,13 @@
 //! Mesh readers and writers for alof.
 //!
-//! Reads OBJ, OFF (ascii and `OFF BINARY`), PLY (ascii, binary little and big endian) and STL
-//! (ascii and binary), each optionally gzip-compressed (`.gz`), into a [`RawMesh`]: positions and
-//! polygons exactly as the file lists them (0-based indices into the file's own vertex list).
-//! Errors name the file and the line (text formats) or byte offset (binary formats) and say what
-//! is wrong. Writers go through a temporary file in the destination folder that is renamed at the
-//! end, so a failed write never leaves a partial file behind.
+//! Reads OBJ, OFF (ascii and `OFF BINARY`), PLY (ascii, binary little and big endian), STL
+//! (ascii and binary) and glTF 2.0 (`.glb`, `.gltf`), each optionally gzip-compressed (`.gz`),
+//! into a [`RawMesh`]: positions and polygons exactly as the file lists them (0-based indices
+//! into the file's own vertex list; STL and glTF corners welded by position). Errors name the
+//! file and the line (text formats), byte offset (binary formats) or element (glTF) and say what
+//! is wrong. Writes OBJ ([`write_obj_with_uv`]) and glTF ([`write_gltf_with_uv`]) with UVs.
+//! Writers go through a temporary file in the destination folder that is renamed at the end, so
+//! a failed write never leaves a partial file behind.
 //!
 //! ```no_run
 //! use std::path::Path;
@@ -16,8 +18,8 @@
 //!
 //! # Formats and quirks handled
 //!
-//! * **Format detection** by extension, in any case: `.obj`, `.off`, `.ply`, `.stl`, each
-//!   optionally followed by `.gz` ([`format_from_path`]). Gzip data is recognised by its magic
+//! * **Format detection** by extension, in any case: `.obj`, `.off`, `.ply`, `.stl`, `.glb`,
+//!   `.gltf`, each optionally followed by `.gz` ([`format_from_path`]). Gzip data is recognised by its magic
 //!   bytes `1f 8b` whatever the name, and decompressed by streaming; concatenated gzip members
 //!   are read as one stream; a truncated or corrupt stream is an error.
 //! * **OBJ**: `v x y z [w]` with extra values (vertex colours)
@@ -41,6 +43,16 @@
 //!   case, several solids, polygons in a loop); binary files whose header starts with `solid`
 //!   are recognised by their exact size `84 + 50·count`. Corners with bit-identical coordinates
 //!   (`-0.0 == 0.0`) are welded into one vertex, in order of first appearance.
+//! * **glTF 2.0**: GLB or JSON (told by the magic bytes, whatever the name); every `TRIANGLES`,
+//!   `TRIANGLE_STRIP` and `TRIANGLE_FAN` primitive of the meshes the default scene's nodes
+//!   instance (without a scene: every root node's), node transforms applied in f64 (winding
+//!   reversed under a mirror), points and lines skipped; non-indexed primitives; positions
+//!   welded like STL's (glTF splits vertices at seams); `KHR_mesh_quantization` and strided
+//!   data; buffers from the GLB `BIN` chunk, base64 `data:` URIs or relative files beside the
+//!   `.gltf` (never the network); sparse accessors and unknown required extensions (Draco,
+//!   meshopt) refused with a message. [`read_obj_with_uv`] and [`read_gltf_bytes_with_uv`]
+//!   return `TEXCOORD_0` with v flipped back (v = 1 − t). The writer's conventions (seams split,
+//!   v flipped, normals, translation): [`gltf_with_uv_to_writer`].
 //!
 //! # Robustness
 //!
@@ -50,7 +62,9 @@
 //! passed through (cleaning reports them); an unparsable number is an error naming its line. An
 //! empty file, or a file without faces, is an error. Readers check that every index is in range
 //! and every face has at least 3 vertices; they do not look at geometry (degenerate or repeated
-//! faces, unreferenced vertices): that is cleaning's job.
+//! faces, unreferenced vertices): that is cleaning's job. glTF's references, offsets, lengths and
+//! strides are all checked before use; node instancing is capped (2²⁷ vertices and indices
+//! beyond what the file stores), node hierarchies must be trees.
 
 mod binary;
 mod error;
