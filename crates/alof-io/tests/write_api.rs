@@ -1,10 +1,13 @@
-//! Atomic writing and OBJ-with-UV round trips.
+//! Atomic writing, OBJ-with-UV and glTF round trips through files.
 
 use std::fs;
 use std::io;
 use std::path::Path;
 
-use alof_io::{ObjWithUv, WriteError, read_obj_with_uv, write_atomic, write_obj_with_uv};
+use alof_io::{
+    GltfContainer, ObjWithUv, WriteError, read_obj_with_uv, read_path, write_atomic,
+    write_gltf_with_uv, write_obj_with_uv,
+};
 use proptest::prelude::*;
 
 /// The names in a folder (to check no temporary file is left behind).
@@ -286,4 +289,69 @@ fn no_permission_is_an_error_naming_the_path() {
         "{e}"
     );
     fs::set_permissions(&locked, fs::Permissions::from_mode(0o755)).unwrap();
+}
+
+#[test]
+fn gltf_files_round_trip_and_bad_input_leaves_no_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let (positions, uv, faces) = grid(300); // 90,601 vertices: u32 indices
+    for (name, container) in [
+        ("g.glb", GltfContainer::Binary),
+        ("g.gltf", GltfContainer::Embedded),
+        ("G.GLB", GltfContainer::Binary),
+    ] {
+        let path = dir.path().join(name);
+        let obj = ObjWithUv {
+            comment: "grid",
+            positions: &positions,
+            uv: &uv,
+            faces: &faces,
+            face_uv: &faces,
+        };
+        write_gltf_with_uv(&path, &obj, container).unwrap();
+        let mesh = read_path(&path).unwrap();
+        let (with_uv, layer) = read_obj_with_uv(&path).unwrap();
+        assert_eq!(mesh, with_uv);
+        let layer = layer.expect("TEXCOORD_0");
+        // No seams: one vertex per input vertex, in first-use order, f32 positions.
+        assert_eq!(mesh.positions.len(), positions.len());
+        assert_eq!(mesh.n_faces(), faces.len());
+        for (f, face) in faces.iter().enumerate() {
+            for c in 0..3 {
+                let i = face[c] as usize;
+                let k = 3 * f + c;
+                let p = mesh.positions[mesh.face_indices[k] as usize];
+                assert_eq!(p, positions[i].map(|x| x as f32 as f64));
+                let t = layer.uv[layer.face_uv_indices[k] as usize];
+                assert!((t[0] - uv[i][0]).abs() <= 6e-8 && (t[1] - uv[i][1]).abs() <= 6e-8);
+            }
+        }
+    }
+    // Bad input: an error before anything is written, no file, no temporary file.
+    let before = names(dir.path());
+    let path = dir.path().join("bad.glb");
+    let (positions, uv, faces) = grid(2);
+    let e = write_gltf_with_uv(
+        &path,
+        &ObjWithUv {
+            comment: "",
+            positions: &positions[..3],
+            uv: &uv,
+            faces: &faces,
+            face_uv: &faces,
+        },
+        GltfContainer::Binary,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("cannot write"), "{e}");
+    let WriteError::Io { source, .. } = e else {
+        panic!("{e:?}")
+    };
+    assert_eq!(source.kind(), io::ErrorKind::InvalidInput);
+    assert!(
+        source
+            .to_string()
+            .contains("refers to a vertex out of range")
+    );
+    assert_eq!(names(dir.path()), before);
 }
