@@ -567,13 +567,6 @@ impl Primitive {
     }
 }
 
-fn is_triangles(mode: &Checked<Mode>) -> bool {
-    matches!(
-        mode,
-        Checked::Valid(Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan)
-    )
-}
-
 fn read_instances(
     root: &json::Root,
     buffers: &mut Buffers<'_>,
@@ -594,11 +587,21 @@ fn read_instances(
         }
         let mut primitives = Vec::new();
         for (p, primitive) in mesh.primitives.iter().enumerate() {
-            if !is_triangles(&primitive.mode) {
+            let Checked::Valid(mode) = primitive.mode else {
+                return Err(element(
+                    "mesh",
+                    m,
+                    format!("primitive {p}: invalid mode (glTF modes are 0 to 6)"),
+                ));
+            };
+            if !matches!(
+                mode,
+                Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
+            ) {
                 skipped += 1;
                 continue;
             }
-            let decoded = read_primitive(root, buffers, m, p, primitive, want_uv)?;
+            let decoded = read_primitive(root, buffers, (m, p), primitive, mode, want_uv)?;
             stored += decoded.size();
             primitives.push(decoded);
         }
@@ -697,17 +700,15 @@ fn read_instances(
     Ok((mesh, layer))
 }
 
+/// Primitive `p` of mesh `m`, a triangle `mode`.
 fn read_primitive(
     root: &json::Root,
     buffers: &mut Buffers<'_>,
-    m: usize,
-    p: usize,
+    (m, p): (usize, usize),
     primitive: &json::mesh::Primitive,
+    mode: Mode,
     want_uv: bool,
 ) -> PResult<Primitive> {
-    let Checked::Valid(mode) = primitive.mode else {
-        return Err(element("mesh", m, format!("primitive {p}: invalid mode")));
-    };
     let attribute = |s: Semantic| {
         primitive
             .attributes
@@ -1465,6 +1466,11 @@ mod tests {
                 Box::new(|d| d["meshes"][0]["primitives"][0]["mode"] = json!(1)),
                 "end of file",
                 "no triangles: its 1 primitive(s) are points or lines",
+            ),
+            (
+                Box::new(|d| d["meshes"][0]["primitives"][0]["mode"] = json!(9)),
+                "mesh 0",
+                "primitive 0: invalid mode",
             ),
             (
                 Box::new(|d| d["nodes"] = json!([{}])),

@@ -317,8 +317,8 @@ fn gltf_files_round_trip_and_bad_input_leaves_no_file() {
         assert_eq!(mesh.positions.len(), positions.len());
         assert_eq!(mesh.n_faces(), faces.len());
         for (f, face) in faces.iter().enumerate() {
-            for c in 0..3 {
-                let i = face[c] as usize;
+            for (c, &i) in face.iter().enumerate() {
+                let i = i as usize;
                 let k = 3 * f + c;
                 let p = mesh.positions[mesh.face_indices[k] as usize];
                 assert_eq!(p, positions[i].map(|x| x as f32 as f64));
