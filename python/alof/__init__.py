@@ -358,7 +358,8 @@ def metrics(
 
 
 def read(path: Union[str, "_os.PathLike[str]"], *, cut_nonmanifold: bool = False) -> Mesh:
-    """Reads a mesh file (OBJ, OFF, PLY, STL, each optionally .gz) with alof's readers.
+    """Reads a mesh file (OBJ, OFF, PLY, STL, each optionally .gz; glTF .glb/.gltf) with
+    alof's readers.
 
     Returns a :class:`Mesh`, which unpacks as ``V, F``; its ``report`` says what cleaning
     (with ``cut_nonmanifold`` as given) will change.
