@@ -42,6 +42,7 @@ __all__ = [
     "metrics",
     "prepare",
     "read",
+    "write",
 ]
 
 ArrayLike = Any
@@ -371,6 +372,27 @@ def read(path: Union[str, "_os.PathLike[str]"], *, cut_nonmanifold: bool = False
     """
     d = _alof.read(_os.fspath(path), cut_nonmanifold=cut_nonmanifold)
     return Mesh(d["V"], d["F"], d["face"], _json.loads(d["report"]))
+
+
+def write(path: Union[str, "_os.PathLike[str]"], V: ArrayLike, m: Map, *, name: str = "<arrays>") -> None:
+    """Writes the map ``m`` over the positions ``V`` as the CLI writes it, in the format of the
+    extension: ``.obj`` (``v`` in V's order, ``vt``, ``f v/vt``), ``.glb`` or ``.gltf``
+    (glTF 2.0: vertices split at seams, TEXCOORD_0 = (u, 1 − v), normals; docs/output.md).
+    Written atomically: a failed write leaves no partial file.
+
+    Raises:
+        ValueError: an unknown extension, or arrays that do not fit together.
+        FileNotFoundError, IsADirectoryError, PermissionError, OSError: the file cannot be
+            written (a missing folder is not created).
+    """
+    _alof.write(
+        _os.fspath(path),
+        _positions(V),
+        _uv(m.uv, "uv"),
+        _indices(m.faces, 3, "faces"),
+        _indices(m.uv_faces, 3, "uv_faces"),
+        name=name,
+    )
 
 
 class Prepared:

@@ -45,6 +45,9 @@ def metrics(
     vertices: F64_2D, faces: I64_2D, uv: F64_2D, uv_faces: I64_2D, *, name: str
 ) -> str: ...
 def read(path: str, *, cut_nonmanifold: bool) -> Dict[str, Any]: ...
+def write(
+    path: str, vertices: F64_2D, uv: F64_2D, faces: I64_2D, uv_faces: I64_2D, *, name: str
+) -> None: ...
 
 class PreparedPins:
     def __init__(

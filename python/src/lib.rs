@@ -20,7 +20,8 @@ use std::time::{Duration, Instant};
 use numpy::ndarray::{Array2, ArrayView1, ArrayView2};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{
-    PyFileNotFoundError, PyOSError, PyPermissionError, PyRuntimeError, PyValueError,
+    PyFileNotFoundError, PyIsADirectoryError, PyOSError, PyPermissionError, PyRuntimeError,
+    PyValueError,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -46,6 +47,23 @@ fn py_err(e: anyhow::Error) -> PyErr {
         return match source.kind() {
             std::io::ErrorKind::NotFound => PyFileNotFoundError::new_err(message),
             std::io::ErrorKind::PermissionDenied => PyPermissionError::new_err(message),
+            _ => PyOSError::new_err(message),
+        };
+    }
+    if let Some(w) = e.downcast_ref::<alof::io::WriteError>() {
+        return match w {
+            alof::io::WriteError::Io { source, .. }
+                if source.kind() == std::io::ErrorKind::InvalidInput =>
+            {
+                PyValueError::new_err(message)
+            }
+            alof::io::WriteError::Io { source, .. }
+                if source.kind() == std::io::ErrorKind::PermissionDenied =>
+            {
+                PyPermissionError::new_err(message)
+            }
+            alof::io::WriteError::MissingFolder { .. } => PyFileNotFoundError::new_err(message),
+            alof::io::WriteError::IsDirectory { .. } => PyIsADirectoryError::new_err(message),
             _ => PyOSError::new_err(message),
         };
     }
@@ -531,6 +549,60 @@ fn read<'py>(
     Ok(d)
 }
 
+/// `alof.write`: a map as the CLI writes it, OBJ or glTF by the extension of `path`
+/// (atomically: a failed write leaves no file), over the positions `vertices`.
+#[pyfunction]
+#[pyo3(signature = (path, vertices, uv, faces, uv_faces, *, name))]
+fn write<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    vertices: PyReadonlyArray2<'py, f64>,
+    uv: PyReadonlyArray2<'py, f64>,
+    faces: PyReadonlyArray2<'py, i64>,
+    uv_faces: PyReadonlyArray2<'py, i64>,
+    name: &str,
+) -> PyResult<()> {
+    alof_cli::output::mesh_output("path", &path).map_err(py_err)?;
+    let mesh = raw_mesh(&vertices, &faces)?;
+    let (uv, uv_faces) = (uv.as_array(), uv_faces.as_array());
+    let k = uv.nrows();
+    if uv.ncols() != 2 || uv_faces.ncols() != 3 || uv_faces.nrows() != mesh.n_faces() {
+        return Err(value_error(format!(
+            "expected uv of shape (k, 2) and uv_faces of the shape of faces ({:?}), got {:?} \
+             and {:?}",
+            faces.as_array().shape(),
+            uv.shape(),
+            uv_faces.shape()
+        )));
+    }
+    let mut face_uv = Vec::with_capacity(uv_faces.nrows());
+    for (t, row) in uv_faces.rows().into_iter().enumerate() {
+        let mut tri = [0u32; 3];
+        for (c, &i) in row.iter().enumerate() {
+            if i < 0 || i as u64 >= k as u64 {
+                return Err(value_error(format!(
+                    "uv_faces[{t}, {c}] = {i} is out of range: uv has {k} rows"
+                )));
+            }
+            tri[c] = i as u32;
+        }
+        face_uv.push(tri);
+    }
+    let arrays = alof::ObjArrays {
+        uv: uv.rows().into_iter().map(|r| [r[0], r[1]]).collect(),
+        faces: (0..mesh.n_faces())
+            .map(|f| {
+                let t = mesh.face(f);
+                [t[0], t[1], t[2]]
+            })
+            .collect(),
+        face_uv,
+    };
+    let name = name.to_string();
+    py.detach(move || alof_cli::solve::write_arrays(&mesh, &arrays, &name, &path))
+        .map_err(py_err)
+}
+
 type PreparedOf<'a> = Prepared<'a>;
 
 self_cell::self_cell!(
@@ -763,6 +835,7 @@ fn _alof(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(atlas, m)?)?;
     m.add_function(wrap_pyfunction!(metrics, m)?)?;
     m.add_function(wrap_pyfunction!(read, m)?)?;
+    m.add_function(wrap_pyfunction!(write, m)?)?;
     m.add_class::<PreparedPins>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

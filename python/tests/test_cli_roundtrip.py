@@ -105,3 +105,27 @@ def test_metrics_same_as_cli(meshes, cli, tmp_path, name):
         assert ours[key] == theirs[key], key
     for key in ("overlapping_pairs", "boundary_intersections", "boundary_edges"):
         assert ours["overlap"][key] == theirs["overlap"][key], key
+
+
+@pytest.mark.parametrize("ext", [".obj", ".glb", ".gltf"])
+def test_write_gives_the_cli_file(meshes, cli, tmp_path, ext):
+    path = meshes / "42400-IDGH.stl"
+    ours, theirs = tmp_path / f"ours{ext}", tmp_path / f"theirs{ext}"
+    r = run_cli(cli, "flatten", path, "-o", theirs, "-q")
+    assert r.returncode == 0, r.stderr
+    V, F = alof.read(path)
+    alof.write(ours, V, alof.flatten(V, F), name=str(path))
+    # The same bytes: only the file comment names the mesh, and it is named alike.
+    assert ours.read_bytes() == theirs.read_bytes()
+
+
+def test_write_errors_leave_no_file(tmp_path):
+    V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], float)
+    m = alof.flatten(V, [[0, 1, 2]])
+    with pytest.raises(ValueError, match="unknown output format"):
+        alof.write(tmp_path / "x.txt", V, m)
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        alof.write(tmp_path / "no" / "x.obj", V, m)
+    with pytest.raises(ValueError, match="out of range"):
+        alof.write(tmp_path / "x.glb", V[:2], m)
+    assert list(tmp_path.iterdir()) == []

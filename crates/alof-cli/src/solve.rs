@@ -84,7 +84,7 @@ fn uv_map_arrays(result: &Parameterization) -> UvMapArrays {
 /// Writes the mesh file (atomically), in the format of `output`'s extension ([`mesh_output`]).
 /// OBJ: every input vertex (`v`, full precision, the user's numbering), then [`UvMapArrays`] as
 /// `vt` and `f v/vt`. glTF: the same arrays with vertices split at seams (docs/output.md).
-fn write_arrays(raw: &RawMesh, map: &UvMapArrays, name: &str, output: &Path) -> Result<()> {
+pub fn write_arrays(raw: &RawMesh, map: &UvMapArrays, name: &str, output: &Path) -> Result<()> {
     let format = mesh_output("-o", output)?;
     let comment = match format {
         MeshOutput::Obj => format!(
