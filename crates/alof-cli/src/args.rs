@@ -225,8 +225,8 @@ pub struct AtlasArgs {
     /// A part whose flattening has a larger Sander L² stretch is split (≥ 1).
     #[arg(long, default_value_t = 1.03, value_name = "S")]
     pub max_stretch: f64,
-    /// A part whose paper map fails the L² bound and whose refined map has a larger Sander
-    /// L∞ stretch is split (≥ 1), down to parts of 64 triangles.
+    /// A part whose refined map has a larger Sander L∞ stretch is split (≥ 1), down to parts
+    /// of 4 triangles, never into a single-triangle chart.
     #[arg(long, default_value_t = 2.5, value_name = "S")]
     pub max_stretch_inf: f64,
     /// The report and the pictures.

@@ -12,12 +12,16 @@
 //!   [`super::AtlasOptions::max_stretch_inf`] (a refined map that passes is the chart), or
 //! - its paper map or its refined map cannot be made (an error, where a split is possible),
 //!
+//! - its final map (the paper's map refined; also a near-isometric one, whose refinement
+//!   `RefineOptions::skip_below_linf` does not skip while its L∞ exceeds the bound) has an L∞
+//!   above [`super::AtlasOptions::max_stretch_inf`], for a part of at least
+//!   [`MIN_LINF_SPLIT_TRIANGLES`], where the split leaves no single-triangle piece,
+//!
 //! and each resulting piece is treated the same way, at most [`MAX_SPLIT_DEPTH`] splits deep
-//! and, for the stretch, never below [`MIN_SPLIT_TRIANGLES`] triangles. A part whose paper map
+//! and, for the L² bound, never below [`MIN_SPLIT_TRIANGLES`] triangles. A part whose paper map
 //! passes is flattened by [`crate::parameterize`]'s seam policy with the refinement on, which
 //! makes it fold-free and overlap-free (adding its own seams or splits only where the
-//! refinement fails) and lowers the energy of the tested map; its L∞ is not tested (a few
-//! sliver triangles give a near-isometric chart a high L∞ that no split would lower).
+//! refinement fails) and lowers the energy of the tested map.
 
 use rayon::prelude::*;
 
@@ -33,13 +37,20 @@ use crate::pipeline::{
 use crate::refine::RefineMode;
 
 /// How deep splits may nest (each split makes pieces of fewer triangles; the fallback bisection
-/// may give more than two).
-pub const MAX_SPLIT_DEPTH: usize = 12;
+/// may give more than two). A split by normals often peels a small piece off a large part, so
+/// a part can need many levels: at 12, a 1,019-triangle part of `human_neutral.obj` kept a map
+/// of L² 1.078 and L∞ 3.0 for want of a 13th.
+pub const MAX_SPLIT_DEPTH: usize = 24;
 
 /// A part with fewer triangles is not split for its stretch (it still is where it is closed or
 /// has handles): below that, seams cost more texture space and border texels than the stretch
 /// they save.
 pub const MIN_SPLIT_TRIANGLES: usize = 64;
+
+/// ... but a part of at least this many triangles whose refined map exceeds the L∞ bound is
+/// split (small charts around a sharp feature: one of 46 triangles of `42400-IDGH.stl` kept
+/// L∞ 4.85 and one of 59 of `motorBike.obj.gz` 2.70 under the 64 above).
+pub const MIN_LINF_SPLIT_TRIANGLES: usize = 4;
 
 /// A part whose paper map fails the bound is refined to see whether the refined map passes
 /// only up to this many triangles; a larger one is split right away (on the shared meshes the
@@ -88,8 +99,10 @@ pub(crate) fn chart_component(
     };
     let mut test = options.clone();
     test.refine.mode = RefineMode::Off;
+    let mut options = options.clone();
+    options.refine.skip_below_linf = options.refine.skip_below_linf.min(max_stretch_inf);
     let charter = Charter {
-        options,
+        options: &options,
         test: &test,
         max_stretch,
         max_stretch_inf,
@@ -115,7 +128,7 @@ impl Charter<'_> {
         let splittable = depth < MAX_SPLIT_DEPTH && n_t >= 2;
         if closed || handles {
             if splittable {
-                if let Some(charts) = self.split(&part, &graph, depth, spent)? {
+                if let Some(charts) = self.split(&part, &graph, depth, spent, 1)? {
                     return Ok(charts);
                 }
             }
@@ -123,7 +136,7 @@ impl Charter<'_> {
         }
         let splittable = splittable && n_t >= MIN_SPLIT_TRIANGLES;
         if splittable && normal_agreement(&part.mesh) < MIN_NORMAL_AGREEMENT {
-            if let Some(charts) = self.split(&part, &graph, depth, spent)? {
+            if let Some(charts) = self.split(&part, &graph, depth, spent, 1)? {
                 return Ok(charts);
             }
         }
@@ -131,14 +144,16 @@ impl Charter<'_> {
             Ok(flat) => {
                 spent.add(&flat.timings);
                 if passes(&flat.report, self.max_stretch, f64::INFINITY) || !splittable {
-                    return self.flatten(&part, spent);
+                    let linf_splittable =
+                        depth < MAX_SPLIT_DEPTH && n_t >= MIN_LINF_SPLIT_TRIANGLES;
+                    return self.flatten_within_linf(&part, &graph, depth, spent, linf_splittable);
                 }
             }
             // Only slits of coincident vertices: open it by a split (or, too small for one,
             // as the seam policy opens such a piece).
             Err(Error::ClosedComponent { .. }) => {
                 if splittable {
-                    if let Some(charts) = self.split(&part, &graph, depth, spent)? {
+                    if let Some(charts) = self.split(&part, &graph, depth, spent, 1)? {
                         return Ok(charts);
                     }
                 }
@@ -147,7 +162,7 @@ impl Charter<'_> {
             // No map of the whole (a numerical failure): its pieces may have one.
             Err(e) => {
                 if splittable {
-                    if let Some(charts) = self.split(&part, &graph, depth, spent)? {
+                    if let Some(charts) = self.split(&part, &graph, depth, spent, 1)? {
                         return Ok(charts);
                     }
                 }
@@ -157,14 +172,14 @@ impl Charter<'_> {
         // The paper's map fails the bound: the refined one may pass, where it is small enough
         // for the test to cost less than the split it may save.
         if n_t > MAX_REFINED_TEST_TRIANGLES {
-            if let Some(charts) = self.split(&part, &graph, depth, spent)? {
+            if let Some(charts) = self.split(&part, &graph, depth, spent, 1)? {
                 return Ok(charts);
             }
         }
         let refined = match self.flatten(&part, Timings::default()) {
             Ok(refined) => refined,
             Err(e) => {
-                return match self.split(&part, &graph, depth, spent)? {
+                return match self.split(&part, &graph, depth, spent, 1)? {
                     Some(charts) => Ok(charts),
                     None => Err(e),
                 };
@@ -185,7 +200,7 @@ impl Charter<'_> {
         for p in &refined.pieces {
             with_refined.add(&p.flat.timings);
         }
-        match self.split(&part, &graph, depth, with_refined)? {
+        match self.split(&part, &graph, depth, with_refined, 1)? {
             Some(charts) => Ok(charts),
             None => {
                 // Kept after all: the tests' time goes with its first piece (each piece keeps
@@ -197,6 +212,36 @@ impl Charter<'_> {
                 Ok(refined)
             }
         }
+    }
+
+    /// [`Charter::flatten`], then, where `splittable` and a piece's refined map exceeds the L∞
+    /// bound, a split instead (the refined map is dropped); kept where the split is refused.
+    fn flatten_within_linf(
+        &self,
+        part: &Part,
+        graph: &EdgeGraph,
+        depth: usize,
+        spent: Timings,
+        splittable: bool,
+    ) -> Result<ComponentCharts, Error> {
+        let mut charts = self.flatten(part, Timings::default())?;
+        let over = charts
+            .pieces
+            .iter()
+            .any(|p| p.flat.report.distortion.linf > self.max_stretch_inf);
+        if splittable && over {
+            let mut with_refined = spent;
+            for p in &charts.pieces {
+                with_refined.add(&p.flat.timings);
+            }
+            if let Some(split) = self.split(part, graph, depth, with_refined, 2)? {
+                return Ok(split);
+            }
+        }
+        if let Some(first) = charts.pieces.first_mut() {
+            first.flat.timings.add(&spent);
+        }
+        Ok(charts)
     }
 
     /// Flattens `part` by the seam policy ([`flatten_component`]), its pieces numbered as the
@@ -220,33 +265,54 @@ impl Charter<'_> {
     }
 
     /// Splits `part` in two and charts each piece one level deeper (both halves at once);
-    /// `None` where the split leaves no piece smaller than `part`.
+    /// `None` where the split leaves no piece smaller than `part`, or a piece of fewer than
+    /// `min_piece` triangles (2 for a split that is only for L∞: no single-triangle chart).
     fn split(
         &self,
         part: &Part,
         graph: &EdgeGraph,
         depth: usize,
         spent: Timings,
+        min_piece: usize,
     ) -> Result<Option<ComponentCharts>, Error> {
-        let mut cut = vec![false; graph.n_edges()];
-        match split_by_normals(&part.mesh, graph) {
-            Some(side) => {
-                for (e, f) in graph.faces.iter().enumerate() {
-                    if f[1] != NONE && side[f[0] as usize] != side[f[1] as usize] {
-                        cut[e] = true;
-                    }
+        let n_t = part.mesh.n_triangles();
+        let by_normals = split_by_normals(&part.mesh, graph).map(|side| {
+            let mut cut = vec![false; graph.n_edges()];
+            for (e, f) in graph.faces.iter().enumerate() {
+                if f[1] != NONE && side[f[0] as usize] != side[f[1] as usize] {
+                    cut[e] = true;
                 }
             }
-            None => {
-                bisect(graph, &part.mesh.triangles, &mut cut);
+            cut
+        });
+        let by_distance = || {
+            let mut cut = vec![false; graph.n_edges()];
+            bisect(graph, &part.mesh.triangles, &mut cut);
+            cut
+        };
+        // The pieces of a cut, where it makes at least two, each smaller than the part and of
+        // at least `min_piece` triangles.
+        let pieces = |cut: &[bool]| {
+            let opened = cut_along(&part.mesh, graph, cut);
+            let components = split_components(&opened.mesh);
+            let ok = components.len() >= 2
+                && components.iter().all(|c| {
+                    let t = c.mesh.n_triangles();
+                    t < n_t && t >= min_piece
+                });
+            ok.then_some((opened, components))
+        };
+        // By normals first; by geodesic distance where normals give none, or (for an L∞
+        // split) only a sliver of a piece, since the halves by distance are balanced.
+        let split = match by_normals {
+            Some(cut) => {
+                pieces(&cut).or_else(|| (min_piece > 1).then(|| pieces(&by_distance())).flatten())
             }
-        }
-        let opened = cut_along(&part.mesh, graph, &cut);
-        let components = split_components(&opened.mesh);
-        let n_t = part.mesh.n_triangles();
-        if components.len() < 2 || components.iter().any(|c| c.mesh.n_triangles() >= n_t) {
+            None => pieces(&by_distance()),
+        };
+        let Some((opened, components)) = split else {
             return Ok(None);
-        }
+        };
         let parts: Vec<Part> = components
             .into_iter()
             .map(|c| part.piece(c, Some(&opened.origin)))

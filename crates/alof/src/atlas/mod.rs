@@ -14,7 +14,7 @@
 mod charts;
 mod segment;
 
-pub use charts::{MAX_SPLIT_DEPTH, MIN_SPLIT_TRIANGLES};
+pub use charts::{MAX_SPLIT_DEPTH, MIN_LINF_SPLIT_TRIANGLES, MIN_SPLIT_TRIANGLES};
 pub use segment::{LLOYD_ITERATIONS, SMOOTHING_ROUNDS, split_by_normals};
 
 use std::time::{Duration, Instant};

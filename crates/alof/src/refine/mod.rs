@@ -66,6 +66,10 @@ pub struct RefineOptions {
     /// there is less than 0.1% of stretch to gain, and on a large chart the refinement costs
     /// about as much as the paper's method itself.
     pub skip_below_l2: f64,
+    /// ... and when its L∞ is at most this (default ∞: L² alone decides). `alof atlas` sets
+    /// its L∞ bound here, so that a chart whose L² is near 1 but has a few badly stretched
+    /// triangles is refined rather than kept.
+    pub skip_below_linf: f64,
     /// Relative energy decrease below which the iteration stops (default 1e-5; measurements
     /// in docs/method.md, "The fold-free refinement").
     pub tolerance: f64,
@@ -87,6 +91,7 @@ impl Default for RefineOptions {
             energy: Energy::SymmetricDirichlet,
             max_iterations: 100,
             skip_below_l2: 1.001,
+            skip_below_linf: f64::INFINITY,
             tolerance: 1e-5,
             untangle: true,
             prevent_overlaps: true,
@@ -192,7 +197,10 @@ fn refine_into(
     // A fold-free paper map that overlaps itself cannot be the start of an overlap-free
     // refinement: it takes the Tutte path like a folded one.
     let paper_start = paper_valid && (!options.prevent_overlaps || injective(uv, triangles));
-    if paper_start && options.mode == RefineMode::Auto && report.before.l2 <= options.skip_below_l2
+    if paper_start
+        && options.mode == RefineMode::Auto
+        && report.before.l2 <= options.skip_below_l2
+        && report.before.linf <= options.skip_below_linf
     {
         report.path = RefinePath::NearIsometric;
         return Ok(());
