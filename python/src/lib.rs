@@ -126,6 +126,47 @@ fn raw_mesh(
     Ok(RawMesh::from_triangles(positions, &triangles))
 }
 
+/// A UV map: one UV per point, and each triangle's three points.
+type UvArrays = (Vec<[f64; 2]>, Vec<[u32; 3]>);
+
+/// A UV map's arrays checked against the mesh: `uv` (k×2) and `uv_faces` (one row of 3
+/// indices into `uv` per row of `faces`, named `faces_name` in messages).
+fn uv_arrays(
+    uv: &PyReadonlyArray2<'_, f64>,
+    uv_faces: &PyReadonlyArray2<'_, i64>,
+    faces: &PyReadonlyArray2<'_, i64>,
+    faces_name: &str,
+) -> PyResult<UvArrays> {
+    let (uv, uv_faces) = (uv.as_array(), uv_faces.as_array());
+    if uv.ncols() != 2 || uv_faces.ncols() != 3 || uv_faces.nrows() != faces.as_array().nrows() {
+        return Err(value_error(format!(
+            "expected uv of shape (k, 2) and uv_faces of the shape of {faces_name} ({:?}), got \
+             {:?} and {:?}",
+            faces.as_array().shape(),
+            uv.shape(),
+            uv_faces.shape()
+        )));
+    }
+    let k = uv.nrows();
+    let mut corners = Vec::with_capacity(uv_faces.nrows());
+    for (t, row) in uv_faces.rows().into_iter().enumerate() {
+        let mut tri = [0u32; 3];
+        for (c, &i) in row.iter().enumerate() {
+            if i < 0 || i as u64 >= k as u64 {
+                return Err(value_error(format!(
+                    "uv_faces[{t}, {c}] = {i} is out of range: uv has {k} rows"
+                )));
+            }
+            tri[c] = i as u32;
+        }
+        corners.push(tri);
+    }
+    Ok((
+        uv.rows().into_iter().map(|r| [r[0], r[1]]).collect(),
+        corners,
+    ))
+}
+
 fn array2<T: numpy::Element>(py: Python<'_>, rows: Vec<[T; 2]>) -> Bound<'_, PyArray2<T>> {
     let n = rows.len();
     let flat: Vec<T> = rows.into_iter().flatten().collect();
@@ -446,30 +487,10 @@ fn metrics<'py>(
     name: &str,
 ) -> PyResult<String> {
     let mesh = raw_mesh(&vertices, &faces)?;
-    let (uv, uv_faces) = (uv.as_array(), uv_faces.as_array());
-    if uv.ncols() != 2 || uv_faces.ncols() != 3 || uv_faces.nrows() != faces.as_array().nrows() {
-        return Err(value_error(format!(
-            "expected uv of shape (k, 2) and uv_faces of the shape of F ({:?}), got {:?} and {:?}",
-            faces.as_array().shape(),
-            uv.shape(),
-            uv_faces.shape()
-        )));
-    }
-    let k = uv.nrows();
-    let mut indices = Vec::with_capacity(3 * uv_faces.nrows());
-    for (t, row) in uv_faces.rows().into_iter().enumerate() {
-        for (c, &i) in row.iter().enumerate() {
-            if i < 0 || i as u64 >= k as u64 {
-                return Err(value_error(format!(
-                    "uv_faces[{t}, {c}] = {i} is out of range: uv has {k} rows"
-                )));
-            }
-            indices.push(i as u32);
-        }
-    }
+    let (uv, corners) = uv_arrays(&uv, &uv_faces, &faces, "F")?;
     let layer = UvLayer {
-        uv: uv.rows().into_iter().map(|r| [r[0], r[1]]).collect(),
-        face_uv_indices: indices,
+        uv,
+        face_uv_indices: corners.into_iter().flatten().collect(),
     };
     let name = name.to_string();
     let report = py.detach(move || {
@@ -564,32 +585,9 @@ fn write<'py>(
 ) -> PyResult<()> {
     alof_cli::output::mesh_output("path", &path).map_err(py_err)?;
     let mesh = raw_mesh(&vertices, &faces)?;
-    let (uv, uv_faces) = (uv.as_array(), uv_faces.as_array());
-    let k = uv.nrows();
-    if uv.ncols() != 2 || uv_faces.ncols() != 3 || uv_faces.nrows() != mesh.n_faces() {
-        return Err(value_error(format!(
-            "expected uv of shape (k, 2) and uv_faces of the shape of faces ({:?}), got {:?} \
-             and {:?}",
-            faces.as_array().shape(),
-            uv.shape(),
-            uv_faces.shape()
-        )));
-    }
-    let mut face_uv = Vec::with_capacity(uv_faces.nrows());
-    for (t, row) in uv_faces.rows().into_iter().enumerate() {
-        let mut tri = [0u32; 3];
-        for (c, &i) in row.iter().enumerate() {
-            if i < 0 || i as u64 >= k as u64 {
-                return Err(value_error(format!(
-                    "uv_faces[{t}, {c}] = {i} is out of range: uv has {k} rows"
-                )));
-            }
-            tri[c] = i as u32;
-        }
-        face_uv.push(tri);
-    }
+    let (uv, face_uv) = uv_arrays(&uv, &uv_faces, &faces, "faces")?;
     let arrays = alof::ObjArrays {
-        uv: uv.rows().into_iter().map(|r| [r[0], r[1]]).collect(),
+        uv,
         faces: (0..mesh.n_faces())
             .map(|f| {
                 let t = mesh.face(f);

@@ -40,18 +40,21 @@ impl Format {
         matches!(self, Format::Glb | Format::Gltf)
     }
 
+    /// Every format the readers take, in the order of their extensions' documentation.
+    pub const ALL: [Format; 6] = [
+        Format::Obj,
+        Format::Off,
+        Format::Ply,
+        Format::Stl,
+        Format::Glb,
+        Format::Gltf,
+    ];
+
     /// The format for a file extension without the dot, ignoring case (`"OBJ"` → `Obj`).
     pub fn from_extension(extension: &str) -> Option<Format> {
-        [
-            Format::Obj,
-            Format::Off,
-            Format::Ply,
-            Format::Stl,
-            Format::Glb,
-            Format::Gltf,
-        ]
-        .into_iter()
-        .find(|f| extension.eq_ignore_ascii_case(f.extension()))
+        Format::ALL
+            .into_iter()
+            .find(|f| extension.eq_ignore_ascii_case(f.extension()))
     }
 }
 

@@ -12,14 +12,7 @@ use flate2::Compression;
 use flate2::write::GzEncoder;
 use proptest::prelude::*;
 
-const FORMATS: [Format; 6] = [
-    Format::Obj,
-    Format::Off,
-    Format::Ply,
-    Format::Stl,
-    Format::Glb,
-    Format::Gltf,
-];
+const FORMATS: [Format; 6] = Format::ALL;
 
 fn fuzz_cases() -> u32 {
     std::env::var("ALOF_FUZZ_CASES")
