@@ -38,7 +38,7 @@ use alof_cli::args::{
 use alof_cli::error::BadInput;
 use alof_cli::metrics_cmd::MetricsJson;
 use alof_cli::output::Progress;
-use alof_cli::report::{AtlasJson, Report};
+use alof_cli::report::{AtlasJson, CleaningJson, ConstraintsReport, Report, cleaning_notes};
 
 /// An error as Python sees it: `ValueError` for bad input, `RuntimeError` otherwise.
 fn py_err(e: anyhow::Error) -> PyErr {
@@ -107,23 +107,35 @@ fn raw_mesh(
         )));
     }
     let positions: Vec<[f64; 3]> = v.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
-    let mut triangles = Vec::with_capacity(f.nrows());
-    for (t, row) in f.rows().into_iter().enumerate() {
+    let triangles = index_triangles(f, n, |t, k, i| {
+        format!(
+            "face {t}, corner {k}: vertex index {i} is out of range: V has {n} rows \
+             (indices 0 to {})",
+            n.saturating_sub(1)
+        )
+    })?;
+    Ok(RawMesh::from_triangles(positions, &triangles))
+}
+
+/// Rows of 3 indices, each checked to be in `0..bound` (`out_of_range(row, column, index)`
+/// is the message otherwise).
+fn index_triangles(
+    rows: ArrayView2<'_, i64>,
+    bound: usize,
+    out_of_range: impl Fn(usize, usize, i64) -> String,
+) -> PyResult<Vec<[u32; 3]>> {
+    let mut triangles = Vec::with_capacity(rows.nrows());
+    for (t, row) in rows.rows().into_iter().enumerate() {
         let mut tri = [0u32; 3];
-        for k in 0..3 {
-            let i = row[k];
-            if i < 0 || i as u64 >= n as u64 {
-                return Err(value_error(format!(
-                    "face {t}, corner {k}: vertex index {i} is out of range: V has {n} rows \
-                     (indices 0 to {})",
-                    n.saturating_sub(1)
-                )));
+        for (c, &i) in row.iter().enumerate() {
+            if i < 0 || i as u64 >= bound as u64 {
+                return Err(value_error(out_of_range(t, c, i)));
             }
-            tri[k] = i as u32;
+            tri[c] = i as u32;
         }
         triangles.push(tri);
     }
-    Ok(RawMesh::from_triangles(positions, &triangles))
+    Ok(triangles)
 }
 
 /// A UV map: one UV per point, and each triangle's three points.
@@ -148,19 +160,9 @@ fn uv_arrays(
         )));
     }
     let k = uv.nrows();
-    let mut corners = Vec::with_capacity(uv_faces.nrows());
-    for (t, row) in uv_faces.rows().into_iter().enumerate() {
-        let mut tri = [0u32; 3];
-        for (c, &i) in row.iter().enumerate() {
-            if i < 0 || i as u64 >= k as u64 {
-                return Err(value_error(format!(
-                    "uv_faces[{t}, {c}] = {i} is out of range: uv has {k} rows"
-                )));
-            }
-            tri[c] = i as u32;
-        }
-        corners.push(tri);
-    }
+    let corners = index_triangles(uv_faces, k, |t, c, i| {
+        format!("uv_faces[{t}, {c}] = {i} is out of range: uv has {k} rows")
+    })?;
     Ok((
         uv.rows().into_iter().map(|r| [r[0], r[1]]).collect(),
         corners,
@@ -365,8 +367,7 @@ fn flatten<'py>(
     let (map, report) = py
         .detach(move || -> anyhow::Result<(Parameterization, Report)> {
             let options = alof_cli::solve::options(&args);
-            let output = PathBuf::new();
-            if constrained {
+            let (map, section) = if constrained {
                 let progress = Progress::new(true);
                 let (map, section) = alof_cli::pins::solve_constrained(
                     &mesh,
@@ -376,30 +377,24 @@ fn flatten<'py>(
                     &options,
                     &progress,
                 )?;
-                let report = Report::new(
-                    &name,
-                    &output,
-                    &mesh,
-                    &map,
-                    &options,
-                    Duration::ZERO,
-                    Duration::ZERO,
-                )
-                .with_constraints(section);
-                Ok((map, report))
+                (map, Some(section))
             } else {
-                let map = alof::parameterize(&mesh, &options)?;
-                let report = Report::new(
-                    &name,
-                    &output,
-                    &mesh,
-                    &map,
-                    &options,
-                    Duration::ZERO,
-                    Duration::ZERO,
-                );
-                Ok((map, report))
-            }
+                (alof::parameterize(&mesh, &options)?, None)
+            };
+            let report = Report::new(
+                &name,
+                Path::new(""),
+                &mesh,
+                &map,
+                &options,
+                Duration::ZERO,
+                Duration::ZERO,
+            );
+            let report = match section {
+                Some(section) => report.with_constraints(section),
+                None => report,
+            };
+            Ok((map, report))
         })
         .map_err(py_err)?;
     map_dict(py, &map, &report)
@@ -518,21 +513,18 @@ fn read<'py>(
                 let elapsed = start.elapsed();
                 let mut options = alof::CleanOptions::default();
                 options.cut_nonmanifold = cut_nonmanifold;
+                // The CLI's `cleaning` section, and its warnings as `notes`.
                 let cleaning = match alof::clean(&mesh, &options) {
                     Ok(c) => {
-                        let r = &c.report;
-                        serde_json::json!({
-                            "vertices": c.mesh.n_vertices(),
-                            "triangles": c.mesh.n_triangles(),
-                            "unreferenced_vertices": r.unreferenced_vertices,
-                            "repeated_index_triangles": r.repeated_index_triangles,
-                            "zero_area_triangles": r.zero_area_triangles,
-                            "duplicate_triangles": r.duplicate_triangles,
-                            "reoriented_triangles": r.reoriented_triangles,
-                            "pinched_vertices_split": r.pinched_vertices_split,
-                            "nonmanifold_edges_cut": r.nonmanifold_edges_cut,
-                            "notes": alof_cli::report::cleaning_notes(r),
-                        })
+                        let section = CleaningJson::new(
+                            &c.report,
+                            c.mesh.n_vertices(),
+                            c.mesh.n_triangles(),
+                            &[],
+                        );
+                        let mut value = serde_json::to_value(section)?;
+                        value["notes"] = serde_json::json!(cleaning_notes(&c.report));
+                        value
                     }
                     Err(e) => serde_json::json!({ "error": e.to_string() }),
                 };
@@ -694,7 +686,7 @@ impl PreparedPins {
         let name = name.to_string();
         let (cell, mesh, n_clean) = py
             .detach(
-                move || -> Result<(PreparedCell, RawMesh, usize), anyhow::Error> {
+                || -> Result<(PreparedCell, RawMesh, usize), anyhow::Error> {
                     let p = Parameterizer::new(&mesh, &options)?;
                     let n_clean = p.clean_mesh().mesh.n_vertices();
                     let copts = ConstraintOptions::default().with_mu(mu);
@@ -725,7 +717,7 @@ impl PreparedPins {
             constraints,
             mesh,
             mu,
-            options: alof_cli::solve::options(&args),
+            options,
             name,
             n_clean,
         })
@@ -747,13 +739,8 @@ impl PreparedPins {
                 let map = prepared.solve(&constraints)?;
                 let solve_time = start.elapsed();
                 let result = self.cell.borrow_owner().to_parameterization(&map);
-                let section = alof_cli::report::ConstraintsReport::new(
-                    &constraints,
-                    &map,
-                    self.mu,
-                    Duration::ZERO,
-                    solve_time,
-                );
+                let section =
+                    ConstraintsReport::new(&constraints, &map, self.mu, Duration::ZERO, solve_time);
                 let report = Report::new(
                     &self.name,
                     Path::new(""),

@@ -322,6 +322,33 @@ pub struct CleaningJson {
     skipped_closed_components: Vec<[usize; 3]>,
 }
 
+impl CleaningJson {
+    /// The section of a cleaning that left `vertices` and `triangles` (before any seam) and
+    /// skipped the closed components `skipped`.
+    pub fn new(
+        r: &CleanReport,
+        vertices: usize,
+        triangles: usize,
+        skipped: &[alof::SkippedComponent],
+    ) -> CleaningJson {
+        CleaningJson {
+            vertices,
+            triangles,
+            unreferenced_vertices: r.unreferenced_vertices,
+            repeated_index_triangles: r.repeated_index_triangles,
+            zero_area_triangles: r.zero_area_triangles,
+            duplicate_triangles: r.duplicate_triangles,
+            reoriented_triangles: r.reoriented_triangles,
+            pinched_vertices_split: r.pinched_vertices_split,
+            nonmanifold_edges_cut: r.nonmanifold_edges_cut,
+            skipped_closed_components: skipped
+                .iter()
+                .map(|s| [s.component, s.n_vertices, s.n_triangles])
+                .collect(),
+        }
+    }
+}
+
 /// Time per stage in milliseconds.
 #[derive(Debug, Serialize)]
 pub struct TimingsJson {
@@ -432,22 +459,12 @@ impl Report {
             input_faces: raw.n_faces(),
             raw: options.raw,
             seam_vertices: result.seam_vertices,
-            cleaning: CleaningJson {
-                vertices: result.mesh.mesh.n_vertices() - result.seam_vertices,
-                triangles: result.mesh.mesh.n_triangles(),
-                unreferenced_vertices: r.unreferenced_vertices,
-                repeated_index_triangles: r.repeated_index_triangles,
-                zero_area_triangles: r.zero_area_triangles,
-                duplicate_triangles: r.duplicate_triangles,
-                reoriented_triangles: r.reoriented_triangles,
-                pinched_vertices_split: r.pinched_vertices_split,
-                nonmanifold_edges_cut: r.nonmanifold_edges_cut,
-                skipped_closed_components: result
-                    .skipped_closed
-                    .iter()
-                    .map(|s| [s.component, s.n_vertices, s.n_triangles])
-                    .collect(),
-            },
+            cleaning: CleaningJson::new(
+                r,
+                result.mesh.mesh.n_vertices() - result.seam_vertices,
+                result.mesh.mesh.n_triangles(),
+                &result.skipped_closed,
+            ),
             charts: result.charts.iter().map(ChartJson::from).collect(),
             distortion: (&result.distortion).into(),
             overlaps: (&result.overlaps).into(),

@@ -304,11 +304,9 @@ impl Charter<'_> {
         };
         // By normals first; by geodesic distance where normals give none, or (for an L∞
         // split) only a sliver of a piece, since the halves by distance are balanced.
-        let split = match by_normals {
-            Some(cut) => {
-                pieces(&cut).or_else(|| (min_piece > 1).then(|| pieces(&by_distance())).flatten())
-            }
-            None => pieces(&by_distance()),
+        let split = match by_normals.as_deref().and_then(pieces) {
+            None if by_normals.is_none() || min_piece > 1 => pieces(&by_distance()),
+            split => split,
         };
         let Some((opened, components)) = split else {
             return Ok(None);
