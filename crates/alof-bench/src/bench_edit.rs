@@ -23,6 +23,10 @@ use alof_cli::output::{check_output_path, write_text};
 
 use crate::args::BenchEditArgs;
 
+/// Releases (drag ends) timed per pin count; the first of them after the new pin set is a
+/// refinement from scratch.
+const RELEASES: usize = 9;
+
 /// A minimal HTTP/1.1 client on one keep-alive connection (Content-Length bodies only, which
 /// is all the editor's server sends).
 struct Client {
@@ -123,6 +127,12 @@ struct Samples {
     server: Vec<f64>,
     solve: Vec<f64>,
     metrics: Vec<f64>,
+    /// Releases: from the first request to the converged map (all the replies).
+    converged: Vec<f64>,
+    /// Releases: the replies until the converged map.
+    replies: Vec<f64>,
+    /// Releases: L² and L∞ of the first reply's map and of the converged one.
+    figures: [Vec<f64>; 4],
     bytes: usize,
 }
 
@@ -186,14 +196,19 @@ fn drag(
 }
 
 /// Ends `releases` drags: pin 0 moved by 2% of the extent in a new direction each time, then
-/// the refined map asked for (`?refine=1`, what the editor does on release). `solve` holds the
-/// refinement's time (`x-alof-refine-ms`).
+/// the refined map asked for (`?refine=1`, what the editor does on release) and asked for
+/// again while the server says the refinement is pending (`X-Alof-Refine-Pending`, the
+/// budget of `alof edit --refine-budget-ms`), as the page does. `round_trip` and `solve` (the
+/// refinement's time, `x-alof-refine-ms`) are the first reply's, `converged` the time to the
+/// last reply.
 fn release(
     client: &mut Client,
     pins: &mut [(u64, [f64; 2])],
     releases: usize,
     extent: f64,
 ) -> Result<Samples> {
+    /// More replies than this for one release: the refinement does not finish.
+    const MAX_REPLIES: usize = 64;
     let mut s = Samples::default();
     let origin = pins[0].1;
     for k in 0..releases {
@@ -204,11 +219,35 @@ fn release(
         ];
         let body = pins_body(pins, None);
         let path = "/api/solve?format=f32&refine=1";
-        let (rt, (_, headers, reply)) = timed_post(client, path, &body, &format!("release {k}"))?;
-        s.round_trip.push(rt);
-        s.server.push(header_ms(&headers, "x-alof-server-ms"));
-        s.solve.push(header_ms(&headers, "x-alof-refine-ms"));
-        s.bytes = reply.len();
+        let start = Instant::now();
+        let mut replies = 0;
+        loop {
+            let (rt, (_, headers, reply)) =
+                timed_post(client, path, &body, &format!("release {k}"))?;
+            replies += 1;
+            let (l2, linf) = (
+                header_ms(&headers, "x-alof-l2"),
+                header_ms(&headers, "x-alof-linf"),
+            );
+            if replies == 1 {
+                s.round_trip.push(rt);
+                s.server.push(header_ms(&headers, "x-alof-server-ms"));
+                s.solve.push(header_ms(&headers, "x-alof-refine-ms"));
+                s.bytes = reply.len();
+                s.figures[0].push(l2);
+                s.figures[1].push(linf);
+            }
+            if header_ms(&headers, "x-alof-refine-pending") != 1.0 {
+                s.figures[2].push(l2);
+                s.figures[3].push(linf);
+                break;
+            }
+            if replies == MAX_REPLIES {
+                bail!("release {k}: the refinement is still pending after {MAX_REPLIES} replies");
+            }
+        }
+        s.converged.push(start.elapsed().as_secs_f64() * 1e3);
+        s.replies.push(replies as f64);
     }
     pins[0].1 = origin;
     Ok(s)
@@ -346,15 +385,40 @@ pub fn run(args: &BenchEditArgs) -> Result<()> {
                         format!("{count} pins: … of which metrics (L², L∞, flips over {n_tri} triangles)"),
                         &mut s.metrics,
                     ));
-                    let mut r = release(&mut c, &mut pins, 5, extent)?;
+                    let mut r = release(&mut c, &mut pins, RELEASES, extent)?;
                     rows.push(row(
-                        format!("{count} pins: drag end, refined map (`?refine=1`) round trip"),
+                        format!("{count} pins: drag end, first refined map (`?refine=1`) round trip"),
                         &mut r.round_trip,
                     ));
                     rows.push(row(
-                        format!("{count} pins: … of which refinement (`Prepared::solve_following`)"),
+                        format!("{count} pins: … of which refinement (`Prepared::solve_following_until`)"),
                         &mut r.solve,
                     ));
+                    rows.push(row(
+                        format!("{count} pins: drag end to the converged map (all replies)"),
+                        &mut r.converged,
+                    ));
+                    rows.push(row(
+                        format!("{count} pins: … replies until converged (count)"),
+                        &mut r.replies,
+                    ));
+                    for (k, what) in [
+                        "L² of the first refined map (a figure, not ms)",
+                        "L∞ of the first refined map (a figure)",
+                        "L² of the converged map (a figure)",
+                        "L∞ of the converged map (a figure)",
+                    ]
+                    .into_iter()
+                    .enumerate()
+                    {
+                        let (m, p90, max) = stats(&mut r.figures[k]);
+                        rows.push([
+                            format!("{count} pins: … {what}"),
+                            format!("{m:.5}"),
+                            format!("{p90:.5}"),
+                            format!("{max:.5}"),
+                        ]);
+                    }
                     if count == 3 {
                         let mut j = drag(&mut c, &mut pins, None, updates / 4, extent, "json")?;
                         let kb = j.bytes as f64 / 1024.0;
@@ -445,12 +509,17 @@ pub fn run(args: &BenchEditArgs) -> Result<()> {
          case (JSON: a quarter, line: half). \"Server\" is from the request's arrival to the \
          reply built (parse, solve, metrics, serialisation), read from `X-Alof-Server-Ms`; \
          the rest of the round trip is HTTP over loopback (writing and reading the reply). \
-         Target (issue 6): a drag's round trip ≤ 16 ms on a 50k-vertex mesh. Load average \
-         at the start: {}.\n",
+         Target (issue 6): a drag's round trip ≤ 16 ms on a 50k-vertex mesh. Drag ends: \
+         {RELEASES} per pin count, each moving pin 0 by 2% of the extent in a new direction, \
+         the first after the new pin set refined from scratch; the server refines for \
+         {budget} ms (`alof edit --refine-budget-ms`) before the first reply, which the page \
+         shows, and the page asks again until the refinement has converged (target, issue 14: \
+         the refined map ≤ 300 ms after the release). Load average at the start: {}.\n",
         std::thread::available_parallelism().map_or(1, |c| c.get()),
         args.vertices,
         build.as_secs_f64() * 1e3,
-        load
+        load,
+        budget = alof_cli::edit::state::REFINE_BUDGET_MS,
     );
     let _ = writeln!(md, "| case | median ms | p90 ms | max ms |");
     let _ = writeln!(md, "|---|--:|--:|--:|");

@@ -348,4 +348,9 @@ pub struct EditArgs {
     /// Drop closed components (no boundary) with a warning instead of failing.
     #[arg(long)]
     pub skip_closed: bool,
+    /// The refined map after a drag is sent once this many milliseconds of refinement have
+    /// passed, and the page asks for the rest (the map converges a few replies later);
+    /// 0: one reply with the converged map (docs/editor.md, "Latency").
+    #[arg(long, value_name = "MS", default_value_t = crate::edit::state::REFINE_BUDGET_MS)]
+    pub refine_budget_ms: u64,
 }

@@ -28,7 +28,8 @@ fn solves_equal_the_library_and_drags_reuse_the_basis() {
     let dir = scratch("solve");
     let mesh = write_mesh(&dir, 3000);
     let raw = alof::io::read_path(&mesh).unwrap();
-    let ed = Editor::start(&mesh, &["-o", dir.join("out.obj").to_str().unwrap()]);
+    // The refined map in one reply (no budget), to compare it with the library's.
+    let ed = Editor::with_budget(&mesh, &dir, 0);
 
     let m = get(ed.port, "/api/mesh");
     assert_eq!(m.status, 200);
@@ -492,5 +493,66 @@ fn starts_from_a_constraints_file_and_listens_on_loopback_only() {
         "{}",
         String::from_utf8_lossy(&bad.stderr)
     );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `--refine-budget-ms 1`: a reply after a drag carries a refined map that the budget cut
+/// short (`X-Alof-Refine-Pending: 1`, `refine_pending` in JSON), fold-free and holding the
+/// pins; the same request again continues the refinement until it has converged, which then
+/// agrees with the library's solve from scratch up to the refinement's tolerance.
+#[test]
+fn a_budgeted_refinement_continues_over_replies_until_it_converges() {
+    let dir = scratch("budget");
+    let mesh = write_mesh(&dir, 3000);
+    let raw = alof::io::read_path(&mesh).unwrap();
+    let ed = Editor::with_budget(&mesh, &dir, 1);
+    let free = uv_of(&get(ed.port, "/api/mesh").json()["state"]["uv"]);
+    let extent = free
+        .iter()
+        .map(|p| p[0].abs().max(p[1].abs()))
+        .fold(0.0, f64::max);
+    let pins = vertices_near(&free, &[[0.15, 0.15], [0.85, 0.2], [0.5, 0.85], [0.3, 0.6]]);
+    let r = post(
+        ed.port,
+        "/api/solve",
+        &pins_json(&free, &pins, [0.0, 0.0]).to_string(),
+    );
+    assert_eq!(r.status, 200, "{}", String::from_utf8_lossy(&r.body));
+    assert_eq!(
+        r.json()["refine_pending"],
+        false,
+        "no refinement was asked for"
+    );
+    let body = pins_json(&free, &pins, [0.04 * extent, -0.03 * extent]).to_string();
+    let mut replies = 0;
+    let last = loop {
+        let r = post(ed.port, "/api/solve?refine=1", &body);
+        assert_eq!(r.status, 200, "{}", String::from_utf8_lossy(&r.body));
+        replies += 1;
+        let j = r.json();
+        assert_eq!(j["metrics"]["flipped"], 0, "reply {replies}");
+        assert_eq!(j["metrics"]["zero_area"], 0, "reply {replies}");
+        let uv = uv_of(&j["uv"]);
+        let target = [
+            free[pins[0]][0] + 0.04 * extent,
+            free[pins[0]][1] - 0.03 * extent,
+        ];
+        let off = (uv[pins[0]][0] - target[0]).hypot(uv[pins[0]][1] - target[1]);
+        assert!(off < 1e-3 * extent, "reply {replies}: pin 0 is {off:e} off");
+        if j["refine_pending"] == false {
+            break uv;
+        }
+        assert!(replies < 40, "still pending after {replies} replies");
+    };
+    assert!(replies > 1, "a 1 ms budget should cut the refinement short");
+    // The f32 reply says the same in its header: nothing left to do.
+    let r = post(ed.port, "/api/solve?format=f32&refine=1", &body);
+    assert_eq!(r.header("x-alof-refine-pending"), Some("0"));
+    let state = get(ed.port, "/api/state").json();
+    let lib = library_refined_uv(&raw, &state["constraints"]);
+    let diff = max_rel_diff(&last, &lib);
+    eprintln!("{replies} replies; the converged map is {diff:e} from the library's");
+    assert!(diff < 2e-2, "server and library differ by {diff:e}");
+    drop(ed);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -298,7 +298,9 @@ fn pin_drag_and_screenshot_in_headless_chromium() {
     let dir = scratch("browser");
     let mesh = write_mesh(&dir, 5000);
     let raw = alof::io::read_path(&mesh).unwrap();
-    let ed = Editor::start(&mesh, &["-o", dir.join("out.obj").to_str().unwrap()]);
+    // Each refined map in one reply, so that it can be compared with the library's (the
+    // replies of a budgeted refinement: the 50k-vertex test below).
+    let ed = Editor::with_budget(&mesh, &dir, 0);
     let driver = Driver::start(&chromedriver, &chromium, dir.join("profile"));
     driver.session_call("POST", "/url", &json!({"url": ed.url}));
     driver.wait(
@@ -561,6 +563,18 @@ fn drag_timing_in_chromium_on_50k_vertices() {
         eprintln!(
             "browser, 50k vertices, draw {draw}: 30 drags from the page, medians in ms: {timing}"
         );
+        // The drag ended (`benchDrag` asks for the refined map): the page asked again while
+        // the server's budget cut the refinement short, and now shows the converged map.
+        let r = driver.script(
+            "const a = window.alofEditor; \
+             return [a.refinePending, a.refineReplies, a.firstRefined, a.refinedAll]",
+        );
+        eprintln!(
+            "browser, 50k vertices: [pending, replies, first refined ms, converged ms] = {r}"
+        );
+        assert_eq!(r[0], Value::Bool(false), "{r}");
+        assert!(r[1].as_u64().unwrap() >= 1, "{r}");
+        assert!(r[3].as_f64().is_some_and(|t| t > 0.0), "{r}");
     }
     drop(driver);
     drop(ed);

@@ -13,7 +13,7 @@ use alof::constraints::{
 use alof::geom::triangle_area_3d;
 use alof::io::RawMesh;
 use alof::mesh::TriMesh;
-use alof::refine::RefineMode;
+use alof::refine::{RefineMode, RefineOptions};
 use alof::shapes::{SplitMix64, bumpy_disk_with_holes, flat_irregular, grid};
 use alof::{Options, UvScale, parameterize};
 
@@ -1401,5 +1401,91 @@ fn a_following_solve_reaches_the_minimum_of_a_solve_from_scratch() {
                 "drag {k}: the maps differ by {moved:e} of their extent"
             );
         }
+    }
+}
+
+/// `solve_following_until` with a deadline that has passed already: one refinement iteration
+/// per call, each map fold-free, overlap-free and holding the pins; calls with the same targets
+/// continue until the refinement converges (bounded by its iteration limit), which then comes
+/// back unchanged, at the minimum of a solve from scratch.
+#[test]
+fn a_refinement_cut_short_by_its_deadline_continues_to_the_minimum() {
+    let mesh = bumpy_disk_with_holes(6000, 3, 7);
+    let p = Parameterizer::new(&raw(&mesh), &surface()).unwrap();
+    let free = p.charts().next().unwrap().free_uv().to_vec();
+    let e = extent(&free);
+    let locals: Vec<usize> = [[0.15, 0.15], [0.85, 0.2], [0.5, 0.85], [0.3, 0.5]]
+        .iter()
+        .map(|q| nearest(&free, q[0], q[1]))
+        .collect();
+    let mut targets: Vec<[f64; 2]> = locals.iter().map(|&l| free[l]).collect();
+    let prepared = p
+        .prepare(
+            &pins_at(&p, &locals, &targets),
+            &ConstraintOptions::default(),
+        )
+        .unwrap();
+    let max_iterations = RefineOptions::default().max_iterations;
+    for drag in 0..2 {
+        targets[0] = [targets[0][0] + 0.03 * e, targets[0][1] - 0.02 * e];
+        let c = pins_at(&p, &locals, &targets);
+        let mut calls = 0;
+        let map = loop {
+            let m = prepared
+                .solve_following_until(&c, std::time::Instant::now())
+                .unwrap();
+            calls += 1;
+            let chart = &m.charts[0];
+            let r = chart.refined.clone().unwrap().unwrap();
+            assert_eq!(
+                (chart.distortion.flipped, chart.distortion.zero_area),
+                (0, 0)
+            );
+            assert_eq!(
+                chart.overlaps.overlapping_pairs + chart.overlaps.boundary_intersections,
+                0,
+                "drag {drag}, call {calls}"
+            );
+            let worst = m.residuals.iter().map(|r| r.max).fold(0.0, f64::max);
+            assert!(
+                worst <= 1e-3 * e,
+                "drag {drag}, call {calls}: residual {worst:e}"
+            );
+            // One iteration per call (none in a last call that finds no step), counted over
+            // the calls.
+            assert!(
+                r.iterations <= calls && r.iterations + 1 >= calls,
+                "drag {drag}: {} iterations in {calls} calls",
+                r.iterations
+            );
+            assert_eq!(m.refinement_cut_short(), r.cut_short);
+            if !r.cut_short {
+                break m;
+            }
+            assert!(
+                calls < max_iterations,
+                "drag {drag}: still cut short at the limit"
+            );
+        };
+        assert!(
+            calls > 1,
+            "drag {drag}: the deadline never cut the refinement short"
+        );
+        // Finished: the same targets again give the same map, with nothing more done.
+        let again = prepared
+            .solve_following_until(&c, std::time::Instant::now())
+            .unwrap();
+        assert_eq!(again.uv, map.uv, "drag {drag}");
+        assert_eq!(
+            again.charts[0].refined.clone().unwrap().unwrap(),
+            map.charts[0].refined.clone().unwrap().unwrap()
+        );
+        let fresh = prepared.solve(&c).unwrap();
+        let (l2, l2_fresh) = (map.distortion.l2, fresh.distortion.l2);
+        eprintln!("drag {drag}: {calls} calls, L2 {l2:.6} (from scratch {l2_fresh:.6})");
+        assert!(
+            (l2 - l2_fresh).abs() <= 1e-3 * l2_fresh,
+            "drag {drag}: L2 {l2} against {l2_fresh} from scratch"
+        );
     }
 }

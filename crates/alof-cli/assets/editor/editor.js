@@ -32,6 +32,13 @@
     lastServer: NaN,
     lastSolve: NaN,
     lastRefine: NaN,
+    // The refined map comes in replies of a bounded refinement (alof edit --refine-budget-ms):
+    // while the server says it is pending, the same constraints are sent again.
+    refinePending: false,
+    refineT0: NaN, // when the first of these replies was asked for
+    firstRefined: NaN, // ms from then to the first refined map
+    refineReplies: 0, // replies of this refinement so far
+    refinedAll: NaN, // ms from then to the converged map
     solves: 0,
     metrics: null,
     hoverPin: -1,
@@ -81,6 +88,7 @@
     // During a drag the paper's constrained solve (live, a basis update); otherwise, and when
     // the drag ends, the refined map (fold-free, overlap-free: what Save writes).
     const refine = drag ? "" : "&refine=1";
+    if (!drag && !app.refinePending) { app.refineT0 = t0; app.firstRefined = NaN; app.refineReplies = 0; }
     fetch("/api/solve?format=f32" + refine, {
       method: "POST",
       headers: { "Content-Type": "application/json" },
@@ -102,6 +110,13 @@
         app.lastServer = Number(h("X-Alof-Server-Ms"));
         app.lastSolve = Number(h("X-Alof-Solve-Ms"));
         app.lastRefine = Number(h("X-Alof-Refine-Ms"));
+        app.refinePending = app.lastRefine >= 0 && h("X-Alof-Refine-Pending") === "1";
+        if (app.lastRefine >= 0) {
+          const since = performance.now() - app.refineT0;
+          if (!isFinite(app.firstRefined)) app.firstRefined = since;
+          app.refineReplies++;
+          app.refinedAll = app.refinePending ? NaN : since;
+        }
         app.metrics = {
           l2: Number(h("X-Alof-L2")), linf: Number(h("X-Alof-Linf")),
           flipped: Number(h("X-Alof-Flipped")), zero_area: Number(h("X-Alof-Zero-Area")),
@@ -125,6 +140,7 @@
         // A refused line: give its vertices back as the selection, to add pins and retry.
         if (app.refusedSelection) { app.selection = app.refusedSelection; app.refusedSelection = null; }
         app.pending = false;
+        app.refinePending = false;
         status(String(e.message || e), "error");
         if (drag) drag = null;
       })
@@ -132,7 +148,8 @@
         app.inFlight = false;
         readout();
         redraw();
-        if (app.pending) solve();
+        // A newer state first; else the rest of the refinement of this one (not during a drag).
+        if (app.pending || (app.refinePending && !drag)) solve();
       });
   }
 
@@ -327,7 +344,9 @@
     $("m-lines").textContent = app.lines.length;
     $("m-time").textContent = isFinite(app.lastRoundTrip)
       ? "round trip " + app.lastRoundTrip.toFixed(1) + " ms (server " + app.lastServer.toFixed(1) + ", solve " + app.lastSolve.toFixed(2)
-        + (app.lastRefine >= 0 ? ", refined in " + app.lastRefine.toFixed(0) : ", live: refined when the drag ends") + ")"
+        + (app.lastRefine < 0 ? ", live: refined when the drag ends"
+          : app.refinePending ? ", refined map in " + app.firstRefined.toFixed(0) + ", refining…"
+          : ", refined map in " + app.firstRefined.toFixed(0) + ", converged in " + app.refinedAll.toFixed(0)) + ")"
       : "";
     $("selection-count").textContent = app.selection.length + " selected";
   }
@@ -703,7 +722,7 @@
   };
   app.uvClientPointOfUv = (p) => layout.toClient(p[0], p[1]);
   app.uvScale = () => layout.scale;
-  app.idle = () => app.ready && !app.inFlight && !app.pending && !framePending;
+  app.idle = () => app.ready && !app.inFlight && !app.pending && !app.refinePending && !framePending;
   app.uvOf = uvOf;
 
   start().catch((e) => {

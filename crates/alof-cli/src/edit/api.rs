@@ -166,6 +166,9 @@ struct SolveJson<'a> {
     uv: &'a [[f64; 2]],
     metrics: MetricsJson,
     timings_ms: TimingsJson,
+    /// `refine=1` returned within the budget, unconverged: the same request again continues
+    /// the refinement.
+    refine_pending: bool,
     warnings: &'a [String],
 }
 
@@ -261,6 +264,7 @@ pub fn handle(session: &mut Session<'_>, req: &Request<'_>) -> Reply {
                             refine: outcome.refine_time.map(ms),
                             metrics: ms(outcome.metrics_time),
                         },
+                        refine_pending: outcome.refine_pending,
                         warnings: session.warnings(),
                     },
                 ),
@@ -474,6 +478,7 @@ fn f32_reply(session: &Session<'_>, outcome: &SolveOutcome) -> Reply {
         .with_header("X-Alof-Prepare-Ms", ms(outcome.prepare_time))
         .with_header("X-Alof-Solve-Ms", ms(outcome.solve_time))
         .with_header("X-Alof-Refine-Ms", outcome.refine_time.map_or(-1.0, ms))
+        .with_header("X-Alof-Refine-Pending", u8::from(outcome.refine_pending))
         .with_header("X-Alof-Metrics-Ms", ms(outcome.metrics_time))
         .with_header("X-Alof-Warnings", session.warnings().len())
 }

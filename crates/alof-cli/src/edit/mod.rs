@@ -18,7 +18,7 @@ pub mod state;
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
 
@@ -96,6 +96,9 @@ pub fn run(args: &EditArgs) -> Result<()> {
             StateError::Refused(m) => anyhow::Error::new(BadInput(format!("constraints: {m}"))),
             StateError::Failed(m) => anyhow::anyhow!("constraints: {m}"),
         })?;
+    session.set_refine_budget(
+        (args.refine_budget_ms > 0).then(|| Duration::from_millis(args.refine_budget_ms)),
+    );
     let (server, port) = server::bind(args.port)?;
     let clean = &param.clean_mesh().mesh;
     let mut out = std::io::stdout().lock();

@@ -24,6 +24,10 @@ pub const MAX_PINNED: usize = 256;
 pub const MAX_LINES: usize = 64;
 /// At most this many segment constraints.
 pub const MAX_SEGMENTS: usize = 64;
+/// The default refinement budget of a reply after a drag, in ms (`alof edit
+/// --refine-budget-ms`): with the work before it and the one iteration that may end past it,
+/// the reply comes within the editor's 300 ms target (docs/editor.md, "Latency").
+pub const REFINE_BUDGET_MS: u64 = 180;
 
 /// Where Save writes, fixed on the command line (never taken from a request).
 #[derive(Clone, Debug)]
@@ -65,6 +69,9 @@ pub struct SolveOutcome {
     pub solve_time: Duration,
     /// Time of the refinement (`Prepared::solve`), where asked for.
     pub refine_time: Option<Duration>,
+    /// The refinement budget ([`Session::set_refine_budget`]) cut the refinement short: the
+    /// same request again continues it.
+    pub refine_pending: bool,
     /// Time of the metrics.
     pub metrics_time: Duration,
 }
@@ -86,6 +93,8 @@ pub struct Session<'p> {
     metrics: LiveFigures,
     warnings: Vec<String>,
     revision: u64,
+    /// How long one reply may refine ([`Session::set_refine_budget`]).
+    refine_budget: Option<Duration>,
 }
 
 impl<'p> Session<'p> {
@@ -136,7 +145,15 @@ impl<'p> Session<'p> {
             metrics,
             warnings,
             revision: 0,
+            refine_budget: Some(Duration::from_millis(REFINE_BUDGET_MS)),
         })
+    }
+
+    /// How long the refinement of one [`Session::solve`] may run before the map is returned,
+    /// unconverged ([`SolveOutcome::refine_pending`]; the same request again continues it);
+    /// `None`: until it converges. [`REFINE_BUDGET_MS`] by default.
+    pub fn set_refine_budget(&mut self, budget: Option<Duration>) {
+        self.refine_budget = budget;
     }
 
     /// The input mesh as read.
@@ -192,13 +209,18 @@ impl<'p> Session<'p> {
     /// the paper's constrained solve (the live update during a drag): from the last refined
     /// map where only the targets moved ([`alof::constraints::Prepared::solve_following`]),
     /// which agrees with the map `save` writes ([`alof::constraints::Prepared::solve`], from
-    /// scratch) up to the refinement's tolerance.
+    /// scratch) up to the refinement's tolerance. The refinement returns once the budget
+    /// ([`Session::set_refine_budget`]) is spent
+    /// ([`alof::constraints::Prepared::solve_following_until`]); the same constraints again
+    /// continue it, and return the finished map as it is.
     pub fn solve(
         &mut self,
         constraints: Constraints,
         mu: Option<f64>,
         refine: bool,
     ) -> Result<SolveOutcome, StateError> {
+        // The refinement budget counts from here: a reply that prepared first refines less.
+        let began = Instant::now();
         check_limits(&constraints)?;
         let mu = mu.unwrap_or(self.mu);
         let same = mu == self.mu
@@ -236,12 +258,16 @@ impl<'p> Session<'p> {
             .map_err(StateError::from_constraints)?;
         let solve_time = start.elapsed();
         let mut refine_time = None;
+        let mut refine_pending = false;
         if refine {
             let start = Instant::now();
-            uv = prepared
-                .solve_following(&constraints)
-                .map_err(StateError::from_constraints)?
-                .uv;
+            let map = match self.refine_budget {
+                Some(budget) => prepared.solve_following_until(&constraints, began + budget),
+                None => prepared.solve_following(&constraints),
+            }
+            .map_err(StateError::from_constraints)?;
+            refine_pending = map.refinement_cut_short();
+            uv = map.uv;
             refine_time = Some(start.elapsed());
         }
         let start = Instant::now();
@@ -273,6 +299,7 @@ impl<'p> Session<'p> {
             prepare_time,
             solve_time,
             refine_time,
+            refine_pending,
             metrics_time,
         })
     }

@@ -176,6 +176,17 @@ pub struct Editor {
 }
 
 impl Editor {
+    /// Starts `alof edit MESH -o DIR/out.obj --refine-budget-ms MS` (0: the refined map in one
+    /// reply).
+    pub fn with_budget(mesh: &Path, dir: &Path, budget_ms: u64) -> Editor {
+        let out = dir.join("out.obj");
+        let ms = budget_ms.to_string();
+        Editor::start(
+            mesh,
+            &["-o", out.to_str().unwrap(), "--refine-budget-ms", &ms],
+        )
+    }
+
     /// Starts `alof edit MESH ARGS…` on a free port and waits for its URL line.
     pub fn start(mesh: &Path, args: &[&str]) -> Editor {
         let mut child = Command::new(ALOF)

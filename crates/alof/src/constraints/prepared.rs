@@ -22,7 +22,7 @@ use super::refine::{PinnedRefinement, PinnedStart, Reuse, refine_constrained};
 use super::spec::{ConstraintKind, Constraints, UnitLine, describe, validate_values};
 use super::{ConstraintError, ConstraintOptions, Warning};
 use crate::refine::slim::{SoftRow, StepCache};
-use crate::refine::{RefineMode, RefinePath, RefineReport};
+use crate::refine::{RefineMode, RefineOptions, RefinePath, RefineReport};
 
 /// One chart of the pipeline ([`crate::pipeline`]), ready for constrained solves.
 #[derive(Debug)]
@@ -732,6 +732,8 @@ struct ChartPlan {
 struct LastSolve {
     constrained: Vec<[f64; 2]>,
     refined: Vec<[f64; 2]>,
+    /// What the refinement of these targets did, over all the calls that continued it.
+    outcome: PinnedRefinement,
 }
 
 /// Constraints prepared on a [`Parameterizer`]: every constrained chart factored and its basis
@@ -807,6 +809,17 @@ pub struct ConstrainedMap {
     pub overlaps: OverlapReport,
     /// Warnings (nearly collinear pins, mirrored targets).
     pub warnings: Vec<Warning>,
+}
+
+impl ConstrainedMap {
+    /// Whether the deadline of [`Prepared::solve_following_until`] cut some chart's refinement
+    /// short ([`PinnedRefinement::cut_short`]): a further call with the same targets continues
+    /// it.
+    pub fn refinement_cut_short(&self) -> bool {
+        self.charts
+            .iter()
+            .any(|c| matches!(&c.refined, Some(Ok(r)) if r.cut_short))
+    }
 }
 
 impl Prepared<'_> {
@@ -1057,7 +1070,7 @@ impl Prepared<'_> {
     /// refinement starts afresh (from the paper's constrained map, or the free map moved onto
     /// the pins), so the map depends on `constraints` only.
     pub fn solve(&self, constraints: &Constraints) -> Result<ConstrainedMap, ConstraintError> {
-        self.solve_with(constraints, false)
+        self.solve_with(constraints, false, None)
     }
 
     /// [`Prepared::solve`] for targets that changed a little since the last solve (a drag in
@@ -1068,17 +1081,37 @@ impl Prepared<'_> {
     /// to the refinement's tolerance, at a fraction of the cost; it depends on the order of
     /// the solves, so maps meant to be reproduced come from [`Prepared::solve`]. Without a last
     /// solve, or where x₀ is not valid, as [`Prepared::solve`].
+    ///
+    /// Where the last call was cut short by its deadline ([`Prepared::solve_following_until`])
+    /// and the targets did not move, it continues that refinement from its map (the iteration
+    /// limit counts over both); where that refinement had finished, its map is returned as it
+    /// is.
     pub fn solve_following(
         &self,
         constraints: &Constraints,
     ) -> Result<ConstrainedMap, ConstraintError> {
-        self.solve_with(constraints, true)
+        self.solve_with(constraints, true, None)
+    }
+
+    /// [`Prepared::solve_following`] that returns after the first refinement iteration past
+    /// `deadline` (at least one iteration per pinned chart): a fold-free, overlap-free map
+    /// that holds the pins, not yet converged where [`ConstrainedMap::refinement_cut_short`]
+    /// says so. Calling it again with the same targets continues the refinement from there,
+    /// so an interactive caller shows a refined map within its budget and the converged one
+    /// a few calls later (the editor after a drag: docs/editor.md, "Latency").
+    pub fn solve_following_until(
+        &self,
+        constraints: &Constraints,
+        deadline: Instant,
+    ) -> Result<ConstrainedMap, ConstraintError> {
+        self.solve_with(constraints, true, Some(deadline))
     }
 
     fn solve_with(
         &self,
         constraints: &Constraints,
         following: bool,
+        deadline: Option<Instant>,
     ) -> Result<ConstrainedMap, ConstraintError> {
         let owner = self.owner;
         let mesh = &owner.clean.mesh;
@@ -1119,29 +1152,56 @@ impl Prepared<'_> {
             if let Some(soft) = soft {
                 let constrained = local.clone();
                 let mut last = plan.last.lock().unwrap_or_else(|e| e.into_inner());
-                let previous = last.as_ref().filter(|_| following).map(|l| {
-                    (0..local.len())
-                        .map(|i| {
-                            let (r, c, n) = (l.refined[i], l.constrained[i], constrained[i]);
-                            [r[0] + (n[0] - c[0]), r[1] + (n[1] - c[1])]
-                        })
-                        .collect::<Vec<_>>()
-                });
-                let outcome = refine_constrained(
-                    &m.positions,
-                    &m.triangles,
-                    system.free_uv(),
-                    &soft,
-                    &mut local,
-                    refine,
-                    Reuse {
-                        cache: following.then_some(&plan.refine_cache),
-                        previous: previous.as_deref(),
-                    },
-                );
-                *last = outcome.is_ok().then(|| LastSolve {
+                // The same targets as the last call: its refinement goes on where it was cut
+                // short, and is returned as it is where it had finished.
+                let continued = last
+                    .as_ref()
+                    .filter(|l| following && l.constrained == constrained);
+                let outcome = if let Some(l) = continued.filter(|l| !l.outcome.cut_short) {
+                    local.copy_from_slice(&l.refined);
+                    Ok(l.outcome.clone())
+                } else {
+                    let done = continued.map_or(0, |l| l.outcome.iterations);
+                    let previous = last.as_ref().filter(|_| following).map(|l| {
+                        (0..local.len())
+                            .map(|i| {
+                                let (r, c, n) = (l.refined[i], l.constrained[i], constrained[i]);
+                                [r[0] + (n[0] - c[0]), r[1] + (n[1] - c[1])]
+                            })
+                            .collect::<Vec<_>>()
+                    });
+                    let options = RefineOptions {
+                        max_iterations: refine.max_iterations.saturating_sub(done).max(1),
+                        ..refine.clone()
+                    };
+                    refine_constrained(
+                        &m.positions,
+                        &m.triangles,
+                        system.free_uv(),
+                        &soft,
+                        &mut local,
+                        &options,
+                        Reuse {
+                            cache: following.then_some(&plan.refine_cache),
+                            previous: previous.as_deref(),
+                            previous_checked: continued.is_some(),
+                            deadline,
+                        },
+                    )
+                    .map(|r| match continued {
+                        // One refinement of these targets, over the calls that continued it.
+                        Some(l) => PinnedRefinement {
+                            start: l.outcome.start,
+                            iterations: done + r.iterations,
+                            ..r
+                        },
+                        None => r,
+                    })
+                };
+                *last = outcome.as_ref().ok().map(|r| LastSolve {
                     constrained,
                     refined: local.clone(),
+                    outcome: r.clone(),
                 });
                 refined = Some(outcome.map_err(|e| e.to_string()));
                 for (&v, p) in chart.vertices.iter().zip(&local) {

@@ -49,6 +49,11 @@ pub(crate) struct Reuse<'a> {
     /// Where given and fold-free (and overlap-free where overlaps are prevented), the start
     /// instead, refined with the kept factor first ([`SlimOptions::warm`]).
     pub previous: Option<&'a [[f64; 2]]>,
+    /// `previous` is the last refinement's own output (the targets did not move): known to be
+    /// fold-free and overlap-free, not checked again.
+    pub previous_checked: bool,
+    /// Return unconverged after the first iteration past this instant ([`SlimOptions::deadline`]).
+    pub deadline: Option<std::time::Instant>,
 }
 
 /// Where the refinement of a pinned chart started.
@@ -74,6 +79,13 @@ pub struct PinnedRefinement {
     pub iterations: usize,
     /// Whether it ran with the scaffold (its start was overlap-free).
     pub overlaps_prevented: bool,
+    /// Whether the refinement stopped by its own test; false where its iteration limit or the
+    /// deadline cut it short.
+    pub converged: bool,
+    /// The deadline of [`super::Prepared::solve_following_until`] cut it short: a
+    /// [`super::Prepared::solve_following`] (or `_until`) of the same targets continues it
+    /// from this map.
+    pub cut_short: bool,
 }
 
 /// Refines the constrained chart map `uv` (chart vertices, the user's UV units) in place; the
@@ -92,7 +104,12 @@ pub(crate) fn refine_constrained(
     options: &RefineOptions,
     reuse: Reuse<'_>,
 ) -> Result<PinnedRefinement, Error> {
-    let Reuse { cache, previous } = reuse;
+    let Reuse {
+        cache,
+        previous,
+        previous_checked,
+        deadline,
+    } = reuse;
     let pins = pins_of(rows);
     let f: Vec<[f64; 2]> = pins.iter().map(|p| free[p.0 as usize]).collect();
     let t: Vec<[f64; 2]> = pins.iter().map(|p| p.1).collect();
@@ -126,7 +143,9 @@ pub(crate) fn refine_constrained(
         d.flipped == 0 && d.zero_area == 0
     };
     let near = |m: &[[f64; 2]]| valid(m) && (!options.prevent_overlaps || injective(m, triangles));
-    let (mut candidate, start) = if let Some(previous) = previous.filter(|p| near(p)) {
+    let (mut candidate, start) = if let Some(previous) =
+        previous.filter(|p| previous_checked || near(p))
+    {
         (previous.to_vec(), PinnedStart::Previous)
     } else if near(uv) {
         (uv.to_vec(), PinnedStart::Constrained)
@@ -179,6 +198,7 @@ pub(crate) fn refine_constrained(
         isotropic: soft_rows_isotropic(&rows),
         prevent_overlaps: prevent,
         warm: start == PinnedStart::Previous,
+        deadline,
     };
     let outcome =
         minimize_with_targets_cached(&scaled, triangles, &mut candidate, &slim, &rows, cache)?;
@@ -192,6 +212,8 @@ pub(crate) fn refine_constrained(
         start,
         iterations: outcome.iterations,
         overlaps_prevented: prevent,
+        converged: outcome.converged,
+        cut_short: outcome.deadline_reached,
     })
 }
 

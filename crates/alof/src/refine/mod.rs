@@ -379,6 +379,7 @@ fn minimize_and_score(
         prevent_overlaps: options.prevent_overlaps
             && known_injective.unwrap_or_else(|| injective(candidate, triangles)),
         warm: false,
+        deadline: None,
     };
     let outcome = slim::minimize(positions, triangles, candidate, &slim_options)?;
     normalize(positions, triangles, candidate, false);

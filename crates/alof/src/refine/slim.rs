@@ -109,6 +109,11 @@ pub struct SlimOptions {
     /// whole minimisation: its weights are those of a nearby minimum. Otherwise an ordinary
     /// start.
     pub warm: bool,
+    /// Return after the first accepted iteration that ends past this instant, unconverged
+    /// ([`SlimOutcome::converged`] false); `None`: no time limit. At least one iteration runs.
+    /// For a refined map within an interactive budget, continued by a later call from the map
+    /// returned (the editor's release of a drag: docs/editor.md, "Latency").
+    pub deadline: Option<std::time::Instant>,
 }
 
 /// Lagged steps of a warm start ([`SlimOptions::warm`]) between refreshes of the factor.
@@ -216,6 +221,11 @@ pub struct SlimOutcome {
     pub energy_history: Vec<f64>,
     /// Scaffolds built (with `prevent_overlaps`).
     pub scaffold_rebuilds: usize,
+    /// Whether it stopped by its own test (the tolerances, or no step that lowers the energy
+    /// with fresh weights); false where `max_iterations` or the deadline cut it short.
+    pub converged: bool,
+    /// Whether the deadline ([`SlimOptions::deadline`]) cut it short.
+    pub deadline_reached: bool,
 }
 
 /// The global step's fixed pattern and, for every triangle, where its local matrix goes: the
@@ -830,7 +840,18 @@ pub(crate) fn minimize_with_targets_cached(
     // until then the chart is refined alone (a map far from any contact costs no more, and
     // stays exactly equivariant under rotations of the input).
     let mut scaffolded = false;
+    let mut converged = false;
+    let mut deadline_reached = false;
+    // With a deadline, no pass starts that would end past it if it took as long as the last.
+    let mut last_began: Option<std::time::Instant> = None;
     for _ in 0..options.max_iterations {
+        let began = std::time::Instant::now();
+        let pass = last_began.map_or(std::time::Duration::ZERO, |b| began - b);
+        last_began = Some(began);
+        if iterations > 0 && options.deadline.is_some_and(|d| began + pass >= d) {
+            deadline_reached = true;
+            break;
+        }
         // A new scaffold where the old one held the last step back (a boundary pressed
         // against it), or every SCAFFOLD_MAX_AGE iterations; otherwise it is kept, with the
         // symbolic analysis of its pattern.
@@ -924,6 +945,7 @@ pub(crate) fn minimize_with_targets_cached(
         }
         let Some(new_energy) = accepted else {
             if refreshed {
+                converged = true;
                 break;
             }
             g.expire();
@@ -954,6 +976,7 @@ pub(crate) fn minimize_with_targets_cached(
         if decrease < options.tolerance || small_gain {
             // A step with stale weights may just be poor: stop only on a fresh one.
             if refreshed {
+                converged = true;
                 break;
             }
             g.expire();
@@ -967,6 +990,8 @@ pub(crate) fn minimize_with_targets_cached(
         iterations,
         energy_history: history,
         scaffold_rebuilds,
+        converged,
+        deadline_reached,
     })
 }
 
