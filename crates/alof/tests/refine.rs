@@ -264,6 +264,7 @@ fn the_scaffold_keeps_a_self_overlapping_ramp_overlap_free() {
             prevent_overlaps: prevent,
             warm: false,
             deadline: None,
+            resume: false,
         };
         let mut uv = start.clone();
         let outcome = minimize(&mesh.positions, &mesh.triangles, &mut uv, &options).unwrap();
@@ -305,6 +306,7 @@ fn the_isotropic_step_reaches_the_coupled_steps_optimum_from_a_near_isometric_st
             prevent_overlaps: false,
             warm: false,
             deadline: None,
+            resume: false,
         };
         let mut uv = start.clone();
         let outcome = minimize(&mesh.positions, &mesh.triangles, &mut uv, &options).unwrap();

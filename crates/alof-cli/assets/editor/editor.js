@@ -38,6 +38,7 @@
     refineT0: NaN, // when the first of these replies was asked for
     firstRefined: NaN, // ms from then to the first refined map
     refineReplies: 0, // replies of this refinement so far
+    refineBody: null, // the request of the pending refinement
     refinedAll: NaN, // ms from then to the converged map
     solves: 0,
     metrics: null,
@@ -78,6 +79,10 @@
   }
 
   // ---------- talking to the server ----------
+  // A pin or a line being dragged: its solves are the live ones (a pan or a click is not).
+  function liveDrag() {
+    return !!drag && drag.moved && (drag.kind === "pin" || drag.kind === "line");
+  }
   // Sends the current constraints; one request at a time, the latest state wins.
   function solve() {
     if (app.inFlight) { app.pending = true; return; }
@@ -87,12 +92,17 @@
     const t0 = performance.now();
     // During a drag the paper's constrained solve (live, a basis update); otherwise, and when
     // the drag ends, the refined map (fold-free, overlap-free: what Save writes).
-    const refine = drag ? "" : "&refine=1";
-    if (!drag && !app.refinePending) { app.refineT0 = t0; app.firstRefined = NaN; app.refineReplies = 0; }
+    const live = liveDrag();
+    const refine = live ? "" : "&refine=1";
+    const b = body();
+    // A new refinement (not the rest of the pending one): its times count from here.
+    if (!live && !(app.refinePending && b === app.refineBody)) {
+      app.refineT0 = t0; app.firstRefined = NaN; app.refineReplies = 0; app.refineBody = b;
+    }
     fetch("/api/solve?format=f32" + refine, {
       method: "POST",
       headers: { "Content-Type": "application/json" },
-      body: body(),
+      body: b,
     })
       .then(async (r) => {
         if (!r.ok) {
@@ -149,7 +159,7 @@
         readout();
         redraw();
         // A newer state first; else the rest of the refinement of this one (not during a drag).
-        if (app.pending || (app.refinePending && !drag)) solve();
+        if (app.pending || (app.refinePending && !liveDrag())) solve();
       });
   }
 

@@ -1093,8 +1093,8 @@ impl Prepared<'_> {
         self.solve_with(constraints, true, None)
     }
 
-    /// [`Prepared::solve_following`] that returns after the first refinement iteration past
-    /// `deadline` (at least one iteration per pinned chart): a fold-free, overlap-free map
+    /// [`Prepared::solve_following`] that returns before the first refinement iteration that
+    /// would end past `deadline` (at least one iteration per pinned chart): a fold-free, overlap-free map
     /// that holds the pins, not yet converged where [`ConstrainedMap::refinement_cut_short`]
     /// says so. Calling it again with the same targets continues the refinement from there,
     /// so an interactive caller shows a refined map within its budget and the converged one
@@ -1184,7 +1184,8 @@ impl Prepared<'_> {
                         Reuse {
                             cache: following.then_some(&plan.refine_cache),
                             previous: previous.as_deref(),
-                            previous_checked: continued.is_some(),
+                            resume: continued
+                                .map(|l| (l.outcome.start, l.outcome.overlaps_prevented)),
                             deadline,
                         },
                     )

@@ -49,10 +49,13 @@ pub(crate) struct Reuse<'a> {
     /// Where given and fold-free (and overlap-free where overlaps are prevented), the start
     /// instead, refined with the kept factor first ([`SlimOptions::warm`]).
     pub previous: Option<&'a [[f64; 2]]>,
-    /// `previous` is the last refinement's own output (the targets did not move): known to be
-    /// fold-free and overlap-free, not checked again.
-    pub previous_checked: bool,
-    /// Return unconverged after the first iteration past this instant ([`SlimOptions::deadline`]).
+    /// `previous` is the last refinement's own output for the same targets, cut short by its
+    /// deadline, and this call continues it ([`SlimOptions::resume`]): `Some((where that
+    /// refinement started, whether it ran with the scaffold))`. Where it ran with the scaffold
+    /// (or overlaps are not prevented), `previous` is not checked again.
+    pub resume: Option<(PinnedStart, bool)>,
+    /// Return unconverged before the first iteration that would end past this instant
+    /// ([`SlimOptions::deadline`]).
     pub deadline: Option<std::time::Instant>,
 }
 
@@ -107,9 +110,11 @@ pub(crate) fn refine_constrained(
     let Reuse {
         cache,
         previous,
-        previous_checked,
+        resume,
         deadline,
     } = reuse;
+    let previous_checked =
+        resume.is_some_and(|(_, prevented)| prevented || !options.prevent_overlaps);
     let pins = pins_of(rows);
     let f: Vec<[f64; 2]> = pins.iter().map(|p| free[p.0 as usize]).collect();
     let t: Vec<[f64; 2]> = pins.iter().map(|p| p.1).collect();
@@ -198,6 +203,7 @@ pub(crate) fn refine_constrained(
         isotropic: soft_rows_isotropic(&rows),
         prevent_overlaps: prevent,
         warm: start == PinnedStart::Previous,
+        resume: resume.is_some() && start == PinnedStart::Previous,
         deadline,
     };
     let outcome =

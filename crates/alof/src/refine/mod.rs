@@ -380,6 +380,7 @@ fn minimize_and_score(
             && known_injective.unwrap_or_else(|| injective(candidate, triangles)),
         warm: false,
         deadline: None,
+        resume: false,
     };
     let outcome = slim::minimize(positions, triangles, candidate, &slim_options)?;
     normalize(positions, triangles, candidate, false);

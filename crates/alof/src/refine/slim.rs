@@ -109,11 +109,16 @@ pub struct SlimOptions {
     /// whole minimisation: its weights are those of a nearby minimum. Otherwise an ordinary
     /// start.
     pub warm: bool,
-    /// Return after the first accepted iteration that ends past this instant, unconverged
-    /// ([`SlimOutcome::converged`] false); `None`: no time limit. At least one iteration runs.
+    /// Return, unconverged ([`SlimOutcome::converged`] false), before the first pass that would
+    /// end past this instant if it took as long as the last one; `None`: no time limit. At
+    /// least one iteration is accepted.
     /// For a refined map within an interactive budget, continued by a later call from the map
     /// returned (the editor's release of a drag: docs/editor.md, "Latency").
     pub deadline: Option<std::time::Instant>,
+    /// The start is the map the last call with the same cache returned, cut short by its
+    /// deadline, for the same soft targets: where that minimisation had come to Newton steps
+    /// (`newton_below`), it goes on with them instead of starting over with SLIM's.
+    pub resume: bool,
 }
 
 /// Lagged steps of a warm start ([`SlimOptions::warm`]) between refreshes of the factor.
@@ -883,7 +888,10 @@ pub(crate) fn minimize_with_targets_cached(
             && combined.is_none()
             && let Some(mut kept) = cache.and_then(|c| c.take(n, triangles.len(), isotropic))
         {
+            // A resumed minimisation that had come to Newton steps goes on with them.
+            let was_newton = kept.newton;
             kept.reset(refresh_every, options.warm);
+            newton = options.resume && was_newton;
             global = Some(kept);
         }
         if global.is_none() {
