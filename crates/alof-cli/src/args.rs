@@ -317,6 +317,11 @@ pub enum WireframeArg {
     Off,
 }
 
+/// The default refinement budget of a reply after a drag, in ms (`alof edit
+/// --refine-budget-ms`): with the work before it and the one iteration that may end past it,
+/// the reply comes within the editor's 300 ms target (docs/editor.md, "Latency").
+pub const REFINE_BUDGET_MS: u64 = 180;
+
 /// `alof edit`.
 #[derive(Debug, Args)]
 pub struct EditArgs {
@@ -351,6 +356,6 @@ pub struct EditArgs {
     /// The refined map after a drag is sent once this many milliseconds of refinement have
     /// passed, and the page asks for the rest (the map converges a few replies later);
     /// 0: one reply with the converged map (docs/editor.md, "Latency").
-    #[arg(long, value_name = "MS", default_value_t = crate::edit::state::REFINE_BUDGET_MS)]
+    #[arg(long, value_name = "MS", default_value_t = REFINE_BUDGET_MS)]
     pub refine_budget_ms: u64,
 }

@@ -24,10 +24,7 @@ pub const MAX_PINNED: usize = 256;
 pub const MAX_LINES: usize = 64;
 /// At most this many segment constraints.
 pub const MAX_SEGMENTS: usize = 64;
-/// The default refinement budget of a reply after a drag, in ms (`alof edit
-/// --refine-budget-ms`): with the work before it and the one iteration that may end past it,
-/// the reply comes within the editor's 300 ms target (docs/editor.md, "Latency").
-pub const REFINE_BUDGET_MS: u64 = 180;
+pub use crate::args::REFINE_BUDGET_MS;
 
 /// Where Save writes, fixed on the command line (never taken from a request).
 #[derive(Clone, Debug)]
