@@ -366,11 +366,12 @@ fn run_alof(raw: &RawMesh, prepared: Option<&Prepared>, dir: &Path, row: &mut Ro
         }
     }
     notes.push(format!(
-        "{:.4} texels/unit, {} of {} rows used, {} splits",
+        "{:.4} texels/unit, {} of {} rows used, {} splits, {} merges",
         atlas.packing.texels_per_unit,
         atlas.packing.rows_used,
         atlas.packing.resolution,
-        atlas.splits
+        atlas.splits,
+        atlas.merges
     ));
     row.note = notes.join("; ");
 }

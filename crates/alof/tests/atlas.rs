@@ -244,6 +244,38 @@ fn every_shared_mesh_gets_a_valid_atlas_within_the_stretch_bound() {
     }
 }
 
+/// The merges after the splits (`atlas/merge.rs`) on `42400-IDGH.stl` (genus 10, many splits):
+/// fewer charts and shorter seams than without them, every merged chart within both bounds
+/// (the whole map's L∞ stays that of the one sliver chart the splits leave).
+#[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
+fn merging_after_the_splits_leaves_fewer_charts_and_shorter_seams() {
+    let raw = alof::io::read_path(&common::shared_meshes().join("42400-IDGH.stl")).unwrap();
+    let merged = atlas(&raw, &AtlasOptions::default()).unwrap();
+    let mut no_merge = AtlasOptions::default();
+    no_merge.merge = false;
+    let split = atlas(&raw, &no_merge).unwrap();
+    let (m, s) = (merged.map.charts.len(), split.map.charts.len());
+    eprintln!(
+        "charts {s} -> {m} ({} merges), seams {:.1} -> {:.1}, L2 {:.4} -> {:.4}, Linf {:.3} -> {:.3}",
+        merged.merges,
+        split.seam_length,
+        merged.seam_length,
+        split.map.distortion.l2,
+        merged.map.distortion.l2,
+        split.map.distortion.linf,
+        merged.map.distortion.linf
+    );
+    assert_eq!(split.merges, 0);
+    assert_eq!(m + merged.merges, s, "each merge removes one chart");
+    assert!(merged.merges >= 10, "{} merges", merged.merges);
+    assert!(merged.seam_length < 0.9 * split.seam_length);
+    assert_eq!(merged.splits, split.splits);
+    let merged = assert_valid("42400-IDGH.stl", merged);
+    assert!(merged.map.distortion.l2 <= 1.03);
+    assert!(merged.map.distortion.linf <= split.map.distortion.linf);
+}
+
 #[test]
 fn a_bound_no_chart_can_meet_ends_in_small_valid_charts() {
     // L² ≤ 1 exactly is out of reach for any curved chart: every part of 64 triangles or more

@@ -25,6 +25,7 @@
 
 use rayon::prelude::*;
 
+use super::merge::{MAX_MERGED_TRIANGLES, PAPER_EXCESS_FACTOR, merge_pieces, part_of};
 use super::segment::{normal_agreement, split_by_normals};
 use crate::Error;
 use crate::cut::graph::{EdgeGraph, NONE};
@@ -70,6 +71,12 @@ pub(crate) struct ComponentCharts {
     pub splits: usize,
 }
 
+/// [`ComponentCharts`] after the merges ([`super::merge`]), and how many were made.
+pub(crate) struct MergedCharts {
+    pub charts: ComponentCharts,
+    pub merges: usize,
+}
+
 /// Whether the (unrefined) paper map of a part is good enough to be refined as one chart.
 fn passes(report: &ChartReport, max_stretch: f64, max_stretch_inf: f64) -> bool {
     let d = &report.distortion;
@@ -81,7 +88,8 @@ fn passes(report: &ChartReport, max_stretch: f64, max_stretch_inf: f64) -> bool 
         && report.overlaps.boundary_intersections == 0
 }
 
-/// Splits and flattens one connected component (see the module documentation).
+/// Splits and flattens one connected component (see the module documentation), then, with
+/// `merge`, merges adjacent charts where their union passes the bounds ([`super::merge`]).
 ///
 /// # Errors
 /// Those of [`flatten_component`] on a part.
@@ -90,7 +98,8 @@ pub(crate) fn chart_component(
     options: &Options,
     max_stretch: f64,
     max_stretch_inf: f64,
-) -> Result<ComponentCharts, Error> {
+    merge: bool,
+) -> Result<MergedCharts, Error> {
     let identity = |n: usize| (0..n as u32).collect::<Vec<u32>>();
     let whole = Part {
         vertices: identity(mesh.n_vertices()),
@@ -107,7 +116,16 @@ pub(crate) fn chart_component(
         max_stretch,
         max_stretch_inf,
     };
-    charter.chart(whole, 0)
+    let ComponentCharts { pieces, splits } = charter.chart(whole, 0)?;
+    let (pieces, merges) = if merge {
+        merge_pieces(mesh, pieces, |triangles| charter.merged(mesh, triangles))
+    } else {
+        (pieces, 0)
+    };
+    Ok(MergedCharts {
+        charts: ComponentCharts { pieces, splits },
+        merges,
+    })
 }
 
 /// The options of the final flattening and of the paper-map test, and the stretch bound.
@@ -212,6 +230,56 @@ impl Charter<'_> {
                 Ok(refined)
             }
         }
+    }
+
+    /// The union of `triangles` (the component's numbers) as one chart, where it passes the
+    /// tests of `atlas/merge.rs`, and the time of the tests where it does not.
+    fn merged(&self, mesh: &TriMesh, triangles: &[u32]) -> (Option<Piece>, Timings) {
+        let mut spent = Timings::default();
+        if triangles.len() > MAX_MERGED_TRIANGLES {
+            return (None, spent);
+        }
+        let part = part_of(mesh, triangles);
+        let graph = EdgeGraph::new(&part.mesh);
+        let n_t = part.mesh.n_triangles();
+        if graph.n_boundary_loops() == 0
+            || genus(&graph, n_t) != Some(0)
+            || normal_agreement(&part.mesh) < MIN_NORMAL_AGREEMENT
+        {
+            return (None, spent);
+        }
+        let Ok(paper) = flatten_chart(&part.mesh, self.test, false) else {
+            return (None, spent);
+        };
+        spent.add(&paper.timings);
+        // Within reach of the refinement: L² excess at most PAPER_EXCESS_FACTOR times the
+        // bound's, flips and overlaps included (the refinement starts over from a Tutte map).
+        let excess = paper.report.distortion.l2 - 1.0;
+        let within = excess <= PAPER_EXCESS_FACTOR * (self.max_stretch - 1.0);
+        if !within {
+            return (None, spent);
+        }
+        let Ok(mut flat) = self.flatten(&part, Timings::default()) else {
+            return (None, spent);
+        };
+        let one = flat.pieces.len() == 1
+            && passes(
+                &flat.pieces[0].flat.report,
+                self.max_stretch,
+                self.max_stretch_inf,
+            );
+        if !one {
+            for p in &flat.pieces {
+                spent.add(&p.flat.timings);
+            }
+            return (None, spent);
+        }
+        // The paper-map test's time goes with the chart.
+        let mut piece = flat.pieces.pop();
+        if let Some(p) = piece.as_mut() {
+            p.flat.timings.add(&spent);
+        }
+        (piece, Timings::default())
     }
 
     /// [`Charter::flatten`], then, where `splittable` and a piece's refined map exceeds the L∞
@@ -332,5 +400,74 @@ impl Charter<'_> {
             first.flat.timings.add(&spent);
         }
         Ok(Some(all))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A mildly curved patch (a paraboloid over a square, not developable) cut into 4 strips,
+    /// each flattened as a chart: all four merge back into one chart over every
+    /// triangle, within the bounds; with a bound that only an isometry meets, none merges.
+    #[test]
+    fn strips_of_a_curved_patch_merge_into_one_chart_within_the_bounds() {
+        let mut mesh = crate::shapes::grid(24, 24, 2.0, 2.0);
+        for p in &mut mesh.positions {
+            p[2] = 0.15 * ((p[0] - 1.0).powi(2) + (p[1] - 1.0).powi(2));
+        }
+        let options = super::super::AtlasOptions::default().flatten;
+        let mut test = options.clone();
+        test.refine.mode = crate::refine::RefineMode::Off;
+        let strips = |charter: &Charter<'_>| {
+            let mut pieces = Vec::new();
+            for k in 0..4 {
+                let tris: Vec<u32> = (0..mesh.n_triangles() as u32)
+                    .filter(|&t| {
+                        let c = mesh.triangles[t as usize].map(|v| mesh.positions[v as usize]);
+                        let x = (c[0][0] + c[1][0] + c[2][0]) / 3.0;
+                        ((x / 0.5) as usize).min(3) == k
+                    })
+                    .collect();
+                pieces.extend(
+                    charter
+                        .flatten(&part_of(&mesh, &tris), Timings::default())
+                        .unwrap()
+                        .pieces,
+                );
+            }
+            assert_eq!(pieces.len(), 4);
+            pieces
+        };
+        for (max_stretch, want) in [(1.03, 1), (1.0 + 1e-9, 4)] {
+            let charter = Charter {
+                options: &options,
+                test: &test,
+                max_stretch,
+                max_stretch_inf: 2.5,
+            };
+            let (merged, merges) =
+                merge_pieces(&mesh, strips(&charter), |t| charter.merged(&mesh, t));
+            assert_eq!(
+                (merged.len(), merges),
+                (want, 4 - want),
+                "bound {max_stretch}"
+            );
+            let mut covered: Vec<u32> = merged.iter().flat_map(|p| p.triangles.clone()).collect();
+            covered.sort_unstable();
+            assert_eq!(covered, (0..mesh.n_triangles() as u32).collect::<Vec<_>>());
+            for p in &merged {
+                let d = &p.flat.report.distortion;
+                assert_eq!((d.flipped, d.zero_area), (0, 0));
+                if want == 1 {
+                    assert!(
+                        d.l2 <= max_stretch && d.linf <= 2.5,
+                        "L2 {} Linf {}",
+                        d.l2,
+                        d.linf
+                    );
+                }
+            }
+        }
     }
 }

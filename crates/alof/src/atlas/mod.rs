@@ -12,9 +12,11 @@
 //! where a component must be opened), [`atlas`] makes as many as the stretch bound asks for.
 
 mod charts;
+mod merge;
 mod segment;
 
 pub use charts::{MAX_SPLIT_DEPTH, MIN_LINF_SPLIT_TRIANGLES, MIN_SPLIT_TRIANGLES};
+pub use merge::{MAX_ATTEMPTS_PER_CHART, MAX_MERGED_TRIANGLES, MERGE_BATCH, PAPER_EXCESS_FACTOR};
 pub use segment::{LLOYD_ITERATIONS, SMOOTHING_ROUNDS, split_by_normals};
 
 use std::time::{Duration, Instant};
@@ -50,6 +52,9 @@ pub struct AtlasOptions {
     /// The packing: atlas resolution (default 1024 texels), padding (default 2 texels) and
     /// texel density (default: the largest that fits).
     pub packing: TexelOptions,
+    /// Merge adjacent charts after the splits where their union passes the bounds
+    /// (`atlas/merge.rs`; default true).
+    pub merge: bool,
 }
 
 impl Default for AtlasOptions {
@@ -63,6 +68,7 @@ impl Default for AtlasOptions {
             max_stretch: 1.03,
             max_stretch_inf: 2.5,
             packing: TexelOptions::default(),
+            merge: true,
         }
     }
 }
@@ -82,6 +88,9 @@ pub struct Atlas {
     /// Splits made for the stretch bounds, closed components and handles (each a seam between
     /// two or more pieces; the seam policy's own seams are in the charts' reports).
     pub splits: usize,
+    /// Pairs of adjacent charts merged after the splits, their union within the bounds
+    /// (`atlas/merge.rs`): charts = pieces of the splits − merges.
+    pub merges: usize,
     /// Total 3D length of the seams (input units): the edges of the cleaned mesh that are
     /// boundary edges of the output map but not of the cleaned mesh.
     pub seam_length: f64,
@@ -117,7 +126,7 @@ pub fn atlas_clean(cleaned: CleanMesh, options: &AtlasOptions) -> Result<Atlas, 
         return Err(Error::EmptyMesh("no triangle to chart".to_string()));
     }
     let cleaned_boundary = boundary_length(&cleaned.mesh);
-    let charted: Vec<Result<charts::ComponentCharts, Error>> = components
+    let charted: Vec<Result<charts::MergedCharts, Error>> = components
         .par_iter()
         .map(|c| {
             charts::chart_component(
@@ -125,12 +134,13 @@ pub fn atlas_clean(cleaned: CleanMesh, options: &AtlasOptions) -> Result<Atlas, 
                 &options.flatten,
                 options.max_stretch,
                 options.max_stretch_inf,
+                options.merge,
             )
         })
         .collect();
     let mut pieces = Vec::new();
     let mut piece_component = Vec::new();
-    let mut splits = 0;
+    let (mut splits, mut merges) = (0, 0);
     for (index, c) in charted.into_iter().enumerate() {
         let c = c.map_err(|e| match e {
             Error::ClosedComponent { .. } => Error::ClosedComponent {
@@ -140,6 +150,8 @@ pub fn atlas_clean(cleaned: CleanMesh, options: &AtlasOptions) -> Result<Atlas, 
             },
             e => e,
         })?;
+        merges += c.merges;
+        let c = c.charts;
         splits += c.splits;
         for mut piece in c.pieces {
             check_valid(index, &piece.flat.report)?;
@@ -202,6 +214,7 @@ pub fn atlas_clean(cleaned: CleanMesh, options: &AtlasOptions) -> Result<Atlas, 
         packing,
         padding_check,
         splits,
+        merges,
         seam_length,
         elapsed: start.elapsed(),
     })
