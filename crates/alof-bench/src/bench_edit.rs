@@ -519,7 +519,7 @@ pub fn run(args: &BenchEditArgs) -> Result<()> {
         args.vertices,
         build.as_secs_f64() * 1e3,
         load,
-        budget = alof_cli::edit::state::REFINE_BUDGET_MS,
+        budget = alof_cli::args::REFINE_BUDGET_MS,
     );
     let _ = writeln!(md, "| case | median ms | p90 ms | max ms |");
     let _ = writeln!(md, "|---|--:|--:|--:|");

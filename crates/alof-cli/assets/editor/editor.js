@@ -355,8 +355,8 @@
     $("m-time").textContent = isFinite(app.lastRoundTrip)
       ? "round trip " + app.lastRoundTrip.toFixed(1) + " ms (server " + app.lastServer.toFixed(1) + ", solve " + app.lastSolve.toFixed(2)
         + (app.lastRefine < 0 ? ", live: refined when the drag ends"
-          : app.refinePending ? ", refined map in " + app.firstRefined.toFixed(0) + ", refining…"
-          : ", refined map in " + app.firstRefined.toFixed(0) + ", converged in " + app.refinedAll.toFixed(0)) + ")"
+          : ", refined map in " + app.firstRefined.toFixed(0)
+            + (app.refinePending ? ", refining…" : ", converged in " + app.refinedAll.toFixed(0))) + ")"
       : "";
     $("selection-count").textContent = app.selection.length + " selected";
   }

@@ -24,7 +24,7 @@ pub const MAX_PINNED: usize = 256;
 pub const MAX_LINES: usize = 64;
 /// At most this many segment constraints.
 pub const MAX_SEGMENTS: usize = 64;
-pub use crate::args::REFINE_BUDGET_MS;
+use crate::args::REFINE_BUDGET_MS;
 
 /// Where Save writes, fixed on the command line (never taken from a request).
 #[derive(Clone, Debug)]

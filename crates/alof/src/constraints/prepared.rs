@@ -1184,8 +1184,10 @@ impl Prepared<'_> {
                         Reuse {
                             cache: following.then_some(&plan.refine_cache),
                             previous: previous.as_deref(),
-                            resume: continued
-                                .map(|l| (l.outcome.start, l.outcome.overlaps_prevented)),
+                            resume: continued.is_some(),
+                            previous_checked: continued.is_some_and(|l| {
+                                l.outcome.overlaps_prevented || !refine.prevent_overlaps
+                            }),
                             deadline,
                         },
                     )

@@ -50,10 +50,11 @@ pub(crate) struct Reuse<'a> {
     /// instead, refined with the kept factor first ([`SlimOptions::warm`]).
     pub previous: Option<&'a [[f64; 2]]>,
     /// `previous` is the last refinement's own output for the same targets, cut short by its
-    /// deadline, and this call continues it ([`SlimOptions::resume`]): `Some((where that
-    /// refinement started, whether it ran with the scaffold))`. Where it ran with the scaffold
-    /// (or overlaps are not prevented), `previous` is not checked again.
-    pub resume: Option<(PinnedStart, bool)>,
+    /// deadline, and this call continues it ([`SlimOptions::resume`]).
+    pub resume: bool,
+    /// `previous` is known to be fold-free and overlap-free (a continued refinement that ran
+    /// with the scaffold): not checked again.
+    pub previous_checked: bool,
     /// Return unconverged before the first iteration that would end past this instant
     /// ([`SlimOptions::deadline`]).
     pub deadline: Option<std::time::Instant>,
@@ -111,10 +112,9 @@ pub(crate) fn refine_constrained(
         cache,
         previous,
         resume,
+        previous_checked,
         deadline,
     } = reuse;
-    let previous_checked =
-        resume.is_some_and(|(_, prevented)| prevented || !options.prevent_overlaps);
     let pins = pins_of(rows);
     let f: Vec<[f64; 2]> = pins.iter().map(|p| free[p.0 as usize]).collect();
     let t: Vec<[f64; 2]> = pins.iter().map(|p| p.1).collect();
@@ -203,7 +203,7 @@ pub(crate) fn refine_constrained(
         isotropic: soft_rows_isotropic(&rows),
         prevent_overlaps: prevent,
         warm: start == PinnedStart::Previous,
-        resume: resume.is_some() && start == PinnedStart::Previous,
+        resume: resume && start == PinnedStart::Previous,
         deadline,
     };
     let outcome =
