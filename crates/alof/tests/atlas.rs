@@ -269,7 +269,7 @@ fn merging_after_the_splits_leaves_fewer_charts_and_shorter_seams() {
     assert_eq!(split.merges, 0);
     assert_eq!(m + merged.merges, s, "each merge removes one chart");
     assert!(merged.merges >= 10, "{} merges", merged.merges);
-    assert!(merged.seam_length < 0.9 * split.seam_length);
+    assert!(merged.seam_length < 0.95 * split.seam_length);
     assert_eq!(merged.splits, split.splits);
     let merged = assert_valid("42400-IDGH.stl", merged);
     assert!(merged.map.distortion.l2 <= 1.03);

@@ -10,14 +10,15 @@
 //! boundary edge and the chart cannot overlap itself: the line search's injective step bound
 //! (`slim::max_injective_step`) over both meshes bounds the step before any contact.
 //!
-//! The scaffold enters the energy with its rest shape the shape it had when it was built
-//! (Jacobian I, energy density 4 then), weighted by w = E_chart / (100 n_s) per scaffold
-//! triangle, n_s their number and E_chart = Σ_f A_f e(J_f) the chart's energy (SCAF's rule):
-//! about 1% of the total, enough to act as a barrier only where a scaffold triangle nearly
-//! collapses, i.e. where two boundary parts come close. The scaffold is rebuilt from the current
-//! map after every step it held back (its own step bound below the chart's) and at least every
-//! few iterations, so it never stops the boundary from sliding along a contact: a squeezed
-//! scaffold triangle is replaced by a well-shaped one next time.
+//! The scaffold enters the energy with its rest shape its shape at the start of each step
+//! (Jacobian I, energy density 4 then: at its minimum), weighted by w = E_chart / (100 n_s) per
+//! scaffold triangle, n_s their number and E_chart = Σ_f A_f e(J_f) the chart's energy (SCAF's
+//! rule): about 1% of the total, a barrier only where a scaffold triangle nearly collapses,
+//! i.e. where two boundary parts come close, and no pull back towards an earlier boundary.
+//! Its triangulation is kept, with the symbolic analysis of its pattern, and re-rested
+//! ([`Scaffold::rest_frames_at`]) at every step; it is rebuilt from the current map after a
+//! step it held back (its own step bound below the chart's), so it never stops the boundary
+//! from sliding along a contact: a squeezed scaffold triangle is replaced by a well-shaped one.
 //!
 //! A scaffold triangle thinner than a quarter of the shortest boundary edge squared (in twice
 //! its area) gets the rest shape of an equilateral triangle of that area instead (as SCAF does),
@@ -267,28 +268,56 @@ impl Scaffold {
                 extra[v as usize - n]
             }
         };
-        let min_edge2 = edges
-            .iter()
-            .map(|e| {
-                let (p, q) = (uv[e[0] as usize], uv[e[1] as usize]);
-                (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)
-            })
-            .fold(f64::INFINITY, f64::min);
-        let weight = chart_energy / (100.0 * triangles.len().max(1) as f64);
-        let frames = Frames::planar(
-            &triangles
-                .iter()
-                .map(|t| t.map(position))
-                .collect::<Vec<_>>(),
-            weight,
-            0.25 * min_edge2,
-        );
+        let frames = rest_frames(&triangles, position, uv, edges, chart_energy);
         Ok(Scaffold {
             extra,
             triangles,
             frames,
         })
     }
+
+    /// Frames of the scaffold triangles `triangles` (numbered over chart + scaffold, as
+    /// [`Scaffold::triangles`]) at rest in the layout `all` (the chart's n vertices, then the
+    /// scaffold's), with the weights of a chart energy `chart_energy`: the scaffold's energy is
+    /// then at its minimum in `all` and acts as a barrier only (SCAF's rule, which sets the rest
+    /// shape to the current shape at every iteration). For keeping a scaffold over several
+    /// steps without building it again.
+    pub fn rest_frames_at(
+        triangles: &[[u32; 3]],
+        all: &[[f64; 2]],
+        edges: &[[u32; 2]],
+        chart_energy: f64,
+    ) -> Frames {
+        rest_frames(triangles, |v| all[v as usize], all, edges, chart_energy)
+    }
+}
+
+/// The scaffold's frames with their rest shape the triangles' shape under `position`, each
+/// weighted by w = E_chart / (100 n_s); a triangle thinner (in twice its area) than a quarter of
+/// the shortest boundary edge of `uv` squared rests as an equilateral triangle of that area.
+fn rest_frames(
+    triangles: &[[u32; 3]],
+    position: impl Fn(u32) -> [f64; 2],
+    uv: &[[f64; 2]],
+    edges: &[[u32; 2]],
+    chart_energy: f64,
+) -> Frames {
+    let min_edge2 = edges
+        .iter()
+        .map(|e| {
+            let (p, q) = (uv[e[0] as usize], uv[e[1] as usize]);
+            (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)
+        })
+        .fold(f64::INFINITY, f64::min);
+    let weight = chart_energy / (100.0 * triangles.len().max(1) as f64);
+    Frames::planar(
+        &triangles
+            .iter()
+            .map(|t| t.map(&position))
+            .collect::<Vec<_>>(),
+        weight,
+        0.25 * min_edge2,
+    )
 }
 
 /// The frame's points: a square of half side `half` around `centre`, counter-clockwise.

@@ -14,13 +14,20 @@
 //!    energy decreases. Every accepted map is therefore fold-free and the energy decreases
 //!    monotonically.
 //!
+//! A full step (t = 1) that lowers the energy is extended: t is doubled while the energy keeps
+//! falling, up to `MAX_EXTENSION` and below 0.8 t_max. Near the optimum the projected Newton
+//! model overestimates the curvature (its clamped modes) and SLIM's proxy does too, so their
+//! steps fall short in a fixed direction; one energy evaluation per doubling costs a fraction
+//! of a solve (measurements: docs/method.md, "The refinement's parameters").
+//!
 //! With `prevent_overlaps`, the free space around the chart is triangulated too (the scaffold
 //! of [`super::scaffold`], switched on at the first step that would let the boundary cross
-//! itself, rebuilt when it held a step back and every `SCAFFOLD_MAX_AGE` iterations): its
-//! triangles join the energy (with a small weight), the global step and the step bound, so a step never lets
-//! a boundary vertex cross a boundary edge. From a globally injective start (a Tutte map)
-//! every accepted map is then globally injective too, and the boundary slides along a contact
-//! instead of stopping at it.
+//! itself, re-rested at the current map before every step and rebuilt when it held a step
+//! back): its triangles join the energy (with a small weight), the global step and the step
+//! bound, so a step never lets a boundary vertex cross a boundary edge. From a globally
+//! injective start (a Tutte map) every accepted map is then globally injective too, and the
+//! boundary slides along a contact instead of stopping at it. The stop tests then measure
+//! the chart's own energy (with the soft rows' penalty), without the scaffold's.
 //!
 //! Once a refreshed SLIM step lowers the energy by less than `newton_below` (relative), the
 //! remaining iterations are projected Newton steps on the symmetric Dirichlet energy (not in
@@ -61,9 +68,9 @@ use crate::metrics::boundary_crossings;
 /// in half the analysis time (measurements: docs/method.md, "The factor's ordering").
 const ND_ONLY_FROM: usize = 250_000;
 
-/// Iterations a scaffold is kept at most while it does not hold a step back (its rest shapes
-/// and weights then date from that many iterations ago).
-const SCAFFOLD_MAX_AGE: usize = 8;
+/// Largest factor by which the line search extends a full step that lowered the energy (by
+/// doubling t while the energy keeps falling, below the injective bound).
+const MAX_EXTENSION: f64 = 16.0;
 
 /// Options of [`minimize`].
 #[derive(Clone, Debug, PartialEq)]
@@ -837,9 +844,11 @@ pub(crate) fn minimize_with_targets_cached(
     let mut newton = false;
     let mut dir: Vec<[f64; 2]> = Vec::new();
     let mut trial: Vec<[f64; 2]> = Vec::new();
+    let mut further: Vec<[f64; 2]> = Vec::new();
     let mut iterations = 0;
     let mut scaffold_rebuilds = 0;
-    let mut scaffold_age = 0;
+    // Whether the scaffold was built for this step (not kept from an earlier one).
+    let mut fresh_scaffold;
     let mut scaffold_blocked = false;
     // The scaffold is switched on at the first step that would let the boundary cross itself;
     // until then the chart is refined alone (a map far from any contact costs no more, and
@@ -858,10 +867,10 @@ pub(crate) fn minimize_with_targets_cached(
             break;
         }
         // A new scaffold where the old one held the last step back (a boundary pressed
-        // against it), or every SCAFFOLD_MAX_AGE iterations; otherwise it is kept, with the
-        // symbolic analysis of its pattern.
-        let rebuild = scaffolded
-            && (combined.is_none() || scaffold_blocked || scaffold_age >= SCAFFOLD_MAX_AGE);
+        // against it); otherwise it is kept, with the symbolic analysis of its pattern, and
+        // re-rested at the current map.
+        let rebuild = scaffolded && (combined.is_none() || scaffold_blocked);
+        fresh_scaffold = rebuild;
         if let Some(edges) = boundary.as_ref().filter(|_| rebuild) {
             let e_chart = chart_energy(&work[..n]);
             let scaffold =
@@ -877,9 +886,17 @@ pub(crate) fn minimize_with_targets_cached(
             combined = Some((frames.concat(&scaffold.frames), tris));
             global = None;
             scaffold_rebuilds += 1;
-            scaffold_age = 0;
+        } else if let (Some(edges), Some((combined_frames, tris))) =
+            (boundary.as_ref(), combined.as_mut())
+        {
+            let rest = super::scaffold::Scaffold::rest_frames_at(
+                &tris[triangles.len()..],
+                &work,
+                edges,
+                chart_energy(&work[..n]),
+            );
+            *combined_frames = frames.concat(&rest);
         }
-        scaffold_age += 1;
         let (fr, tr): (&Frames, &[[u32; 3]]) = match &combined {
             Some((f, t)) => (f, t),
             None => (&frames, triangles),
@@ -925,6 +942,13 @@ pub(crate) fn minimize_with_targets_cached(
         let g = global.as_mut().expect("built above");
         g.newton = newton;
         let energy = total(options.energy, fr, tr, &work) + penalty(soft, &work);
+        // The chart's own objective (without the scaffold's energy), for the stop tests.
+        let own = |x: &[[f64; 2]]| chart_energy(&x[..n]) + penalty(soft, x);
+        let own_before = if combined.is_some() {
+            own(&work)
+        } else {
+            energy
+        };
         dir.resize(work.len(), [0.0; 2]);
         trial.resize(work.len(), [0.0; 2]);
         let refreshed = g.solve(options.energy, fr, tr, &work, soft, &mut dir)?;
@@ -940,16 +964,33 @@ pub(crate) fn minimize_with_targets_cached(
         };
         let mut t = (0.8 * t_max).min(1.0);
         let mut accepted = None;
-        for _ in 0..40 {
+        let step_to = |t: f64, out: &mut Vec<[f64; 2]>| {
             for v in 0..work.len() {
-                trial[v] = [work[v][0] + t * dir[v][0], work[v][1] + t * dir[v][1]];
+                out[v] = [work[v][0] + t * dir[v][0], work[v][1] + t * dir[v][1]];
             }
-            let e = total(options.energy, fr, tr, &trial) + penalty(soft, &trial);
+            total(options.energy, fr, tr, out) + penalty(soft, out)
+        };
+        for _ in 0..40 {
+            let e = step_to(t, &mut trial);
             if e < energy {
                 accepted = Some(e);
                 break;
             }
             t *= 0.5;
+        }
+        if let Some(mut best) = accepted.filter(|_| t == 1.0) {
+            // A full step that lowered the energy: extended while the energy keeps falling.
+            further.resize(work.len(), [0.0; 2]);
+            while 2.0 * t <= MAX_EXTENSION && 2.0 * t < 0.8 * t_max {
+                let e = step_to(2.0 * t, &mut further);
+                if e >= best {
+                    break;
+                }
+                best = e;
+                t *= 2.0;
+                std::mem::swap(&mut trial, &mut further);
+            }
+            accepted = Some(best);
         }
         let Some(new_energy) = accepted else {
             if refreshed {
@@ -969,10 +1010,31 @@ pub(crate) fn minimize_with_targets_cached(
             }
             continue;
         }
+        let own_after = if combined.is_some() {
+            own(&trial)
+        } else {
+            new_energy
+        };
+        if own_after >= own_before {
+            // Only the scaffold's energy fell: some of its triangles are squeezed (their rest
+            // shape is clamped) where the boundary presses against itself. A new scaffold
+            // fits the contact; where a new one does the same, the chart cannot slide further
+            // and the map before the step is kept.
+            if refreshed && fresh_scaffold {
+                converged = true;
+                break;
+            }
+            if refreshed {
+                scaffold_blocked = true;
+            } else {
+                g.expire();
+            }
+            continue;
+        }
         std::mem::swap(&mut work, &mut trial);
-        let decrease = (energy - new_energy) / energy;
-        let excess = energy - options.energy.isometric_density() * area;
-        let small_gain = energy - new_energy < options.excess_tolerance * excess;
+        let decrease = (own_before - own_after) / own_before;
+        let excess = own_before - options.energy.isometric_density() * area;
+        let small_gain = own_before - own_after < options.excess_tolerance * excess;
         iterations += 1;
         history.push(chart_energy(&work[..n]) / area);
         if newton_allowed && refreshed && !newton && decrease < options.newton_below {
