@@ -201,6 +201,7 @@ pub(crate) fn refine_constrained(
         // Pins and segments only: the isotropic step. A line's one-row penalty in it is only
         // bounded, and slowed it down (docs/constraints.md).
         isotropic: soft_rows_isotropic(&rows),
+        isotropic_until: 0.0,
         prevent_overlaps: prevent,
         warm: start == PinnedStart::Previous,
         resume: resume && start == PinnedStart::Previous,

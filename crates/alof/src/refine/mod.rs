@@ -39,6 +39,14 @@ use crate::Error;
 use crate::align::aspect::normalize;
 use crate::metrics::{Distortion, distortion};
 
+/// Vertex count from which the refinement from our own far starts (Tutte, untangled) opens with
+/// isotropic steps ([`slim::SlimOptions::isotropic_until`]). Below it the coupled factor is
+/// cheap and the gain was mixed (docs/method.md, "The refinement's parameters").
+pub const ISOTROPIC_OPENING_FROM: usize = 50_000;
+
+/// The isotropic opening ends once a step gains less than this fraction of the energy.
+pub const ISOTROPIC_OPENING_UNTIL: f64 = 0.03;
+
 /// When to refine.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum RefineMode {
@@ -376,6 +384,13 @@ fn minimize_and_score(
         // iterations to the same L². From our far starts it needs more and can stall (see
         // `slim`).
         isotropic: from_paper,
+        // From our far starts on large charts: isotropic steps while they gain 3% or more
+        // (docs/method.md, "The refinement's parameters").
+        isotropic_until: if !from_paper && positions.len() >= ISOTROPIC_OPENING_FROM {
+            ISOTROPIC_OPENING_UNTIL
+        } else {
+            0.0
+        },
         prevent_overlaps: options.prevent_overlaps
             && known_injective.unwrap_or_else(|| injective(candidate, triangles)),
         warm: false,

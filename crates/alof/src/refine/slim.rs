@@ -98,6 +98,13 @@ pub struct SlimOptions {
     /// rows enter it isotropically too (`System::add_soft_isotropic`), exactly where
     /// [`soft_rows_isotropic`] holds; no Newton steps.
     pub isotropic: bool,
+    /// From a far start (`isotropic` off, no soft rows, no cache): isotropic steps first, until
+    /// a refreshed one lowers the energy by less than this fraction (or fails), then SLIM's
+    /// coupled steps and, with `newton_below`, Newton's; 0 = off. The isotropic N×N factor
+    /// costs about an eighth of the coupled one, and from a Tutte start its first steps gain
+    /// as much; it alone can stall there, hence the switch (docs/method.md, "The
+    /// refinement's parameters").
+    pub isotropic_until: f64,
     /// Stop also when a refreshed step lowers the energy by less than this fraction of its
     /// excess over an isometry, E − E_iso (E_iso = [`Energy::isometric_density`] × area);
     /// 0 = off. The relative test of `tolerance` divides by E itself, which near an isometry
@@ -838,9 +845,13 @@ pub(crate) fn minimize_with_targets_cached(
     let mut global: Option<Global> = None;
     let refresh_every = options.refresh_every.max(1);
     // Newton's Hessian is not isotropic.
-    let isotropic = options.isotropic;
-    let newton_allowed =
-        !isotropic && options.energy == Energy::SymmetricDirichlet && options.newton_below > 0.0;
+    let newton_allowed = !options.isotropic
+        && options.energy == Energy::SymmetricDirichlet
+        && options.newton_below > 0.0;
+    // The isotropic steps that open a far start (`isotropic_until`).
+    let mut opening =
+        !options.isotropic && options.isotropic_until > 0.0 && soft.is_empty() && cache.is_none();
+    let mut isotropic = options.isotropic || opening;
     let mut newton = false;
     let mut dir: Vec<[f64; 2]> = Vec::new();
     let mut trial: Vec<[f64; 2]> = Vec::new();
@@ -993,6 +1004,13 @@ pub(crate) fn minimize_with_targets_cached(
             accepted = Some(best);
         }
         let Some(new_energy) = accepted else {
+            if opening {
+                // The isotropic step gets nowhere: on with the coupled ones.
+                opening = false;
+                isotropic = false;
+                global = None;
+                continue;
+            }
             if refreshed {
                 converged = true;
                 break;
@@ -1019,7 +1037,14 @@ pub(crate) fn minimize_with_targets_cached(
             // Only the scaffold's energy fell: some of its triangles are squeezed (their rest
             // shape is clamped) where the boundary presses against itself. A new scaffold
             // fits the contact; where a new one does the same, the chart cannot slide further
-            // and the map before the step is kept.
+            // and the map before the step is kept (after the isotropic opening: the coupled
+            // steps may still slide).
+            if opening {
+                opening = false;
+                isotropic = false;
+                global = None;
+                continue;
+            }
             if refreshed && fresh_scaffold {
                 converged = true;
                 break;
@@ -1037,6 +1062,13 @@ pub(crate) fn minimize_with_targets_cached(
         let small_gain = own_before - own_after < options.excess_tolerance * excess;
         iterations += 1;
         history.push(chart_energy(&work[..n]) / area);
+        if opening && refreshed && decrease < options.isotropic_until {
+            // The isotropic steps slow down: SLIM's coupled steps from here on.
+            opening = false;
+            isotropic = false;
+            global = None;
+            continue;
+        }
         if newton_allowed && refreshed && !newton && decrease < options.newton_below {
             // SLIM slows down: Newton from here on (the tolerance is checked on Newton steps).
             newton = true;
