@@ -7,6 +7,8 @@ use alof::shapes::bumpy_disk_with_holes;
 use alof::{EigenMethod, Solver};
 use alof::{Options, Parameterization, parameterize};
 
+mod common;
+
 fn run(mesh: &alof::mesh::TriMesh, options: &Options) -> Parameterization {
     parameterize(
         &RawMesh::from_triangles(mesh.positions.clone(), &mesh.triangles),
@@ -96,17 +98,22 @@ fn auto_picks_the_solver_by_chart_size() {
 }
 
 /// Where the refinement runs, a paper's map that folds is replaced by a refined Tutte map, so
-/// the multilevel solve skips its finest level once the prolonged coarse map folds (a cap of
-/// 2.8 rad, nearly a sphere: half its triangles flipped). It does not where the map is kept (a
-/// cap of 2.4 rad, fold-free) or where the paper's map is asked for (`RefineMode::Off`).
+/// the multilevel solve skips its finest level once the prolonged coarse map folds
+/// (`bun_zipper.ply`, whose paper's map flips about half its triangles). It does not where the
+/// map is kept (a cap of 2.4 rad, fold-free) or where the paper's map is asked for
+/// (`RefineMode::Off`).
 #[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
 fn the_finest_level_is_skipped_only_where_its_map_would_be_thrown_away() {
-    let options = with_solver(Solver::Multilevel);
-    let folding = alof::shapes::spherical_cap(1.0, 2.8, 60);
-    let r = run(&folding, &options);
+    let mut options = with_solver(Solver::Multilevel);
+    // The default hierarchy (35k -> 9k vertices): with a 2k coarsest level the forced
+    // multilevel solve of the paper's map below does not converge in 40 iterations.
+    options.eigen.multilevel.coarsest = alof::MultilevelOptions::default().coarsest;
+    let raw = alof::io::read_path(&common::shared_meshes().join("bun_zipper.ply")).unwrap();
+    let r = parameterize(&raw, &options).unwrap();
     let c = &r.charts[0];
     assert!(c.eigen_fine_skipped && !c.eigen_fell_back);
-    assert!(c.distortion_raw.flipped * 4 > folding.n_triangles());
+    assert!(c.distortion_raw.flipped * 4 > c.n_triangles);
     assert_eq!(c.eigen_level_iterations[0], 0);
     assert_eq!((r.distortion.flipped, r.distortion.zero_area), (0, 0));
     assert_eq!(
@@ -116,11 +123,44 @@ fn the_finest_level_is_skipped_only_where_its_map_would_be_thrown_away() {
 
     let mut paper = options.clone();
     paper.refine.mode = alof::refine::RefineMode::Off;
-    let r = run(&folding, &paper);
+    let r = parameterize(&raw, &paper).unwrap();
     assert!(!r.charts[0].eigen_fine_skipped);
     assert!(r.charts[0].eigen_level_iterations[0] > 0);
 
     let kept = run(&alof::shapes::spherical_cap(1.0, 2.4, 60), &options);
     assert!(!kept.charts[0].eigen_fine_skipped);
     assert_eq!(kept.charts[0].distortion_raw.flipped, 0);
+}
+
+/// A cap of 2.9 rad (nearly a sphere, rotationally symmetric) has a double λ₂ = λ₃. Its
+/// principal-axis coordinates, the start of both solvers, lie in two symmetry classes of B
+/// only (one is the axis); from them alone the direct solve's Krylov space missed the second
+/// copy and paired λ₂ with the next class's eigenvalue, a map that flipped half the
+/// triangles. The random part of the start (`START_NOISE` in `align/eigen.rs`) and the
+/// multilevel block's random guard vector both find the pair.
+#[test]
+fn both_solvers_find_both_copies_of_a_double_eigenvalue() {
+    let cap = alof::shapes::spherical_cap(1.0, 2.9, 60);
+    let mut options = with_solver(Solver::Direct);
+    options.refine.mode = alof::refine::RefineMode::Off;
+    let direct = run(&cap, &options);
+    options.eigen.solver = Solver::Multilevel;
+    let ml = run(&cap, &options);
+    for r in [&direct, &ml] {
+        let c = &r.charts[0];
+        let [l2, l3] = c.eigenvalues;
+        assert!(
+            (l3 - l2).abs() <= 1e-6 * l2,
+            "{:?}: {l2:e} {l3:e}",
+            c.eigen_method
+        );
+        assert!(
+            c.next_eigenvalue.is_some_and(|l4| l4 > 1.5 * l3),
+            "{:?}",
+            c.next_eigenvalue
+        );
+        assert_eq!(c.distortion_raw.flipped, 0, "{:?}", c.eigen_method);
+    }
+    let (a, b) = (direct.charts[0].eigenvalues[0], ml.charts[0].eigenvalues[0]);
+    assert!((a - b).abs() <= 1e-6 * a, "direct {a:e}, multilevel {b:e}");
 }

@@ -127,6 +127,9 @@ fn factor_parallelism(n: usize, options: &EigenOptions) -> Par {
         .unwrap_or_else(|| crate::align::factor::parallelism(n))
 }
 
+/// The random part of each given start vector, relative to the vector's root mean square.
+const START_NOISE: f64 = 0.1;
+
 /// Shift-invert block Lanczos on `shifted` = B + δI (see the module docs).
 fn lanczos(
     shifted: &SparseColMat<u32, f64>,
@@ -143,10 +146,26 @@ fn lanczos(
     let t1 = Instant::now();
     let factor = Factor::new(&symbolic, shifted, factor_parallelism(n, options))?;
     let t2 = Instant::now();
+    let start_rms: Vec<f64> = (0..p)
+        .map(|j| match start.get(j) {
+            Some(s) if s.len() == n && n > 0 => {
+                (s.iter().map(|x| x * x).sum::<f64>() / n as f64).sqrt()
+            }
+            _ => 0.0,
+        })
+        .collect();
 
     let mut rng = SplitMix64::new(options.seed);
+    // A start vector gets a random part of a tenth of its own size: a start that lies in a
+    // few symmetry classes of B (the principal-axis coordinates of a rotationally symmetric
+    // cap: one of them along the axis) spans no Krylov space that reaches the others, and the
+    // iteration would converge to the smallest eigenvalues of those classes only, missing
+    // the second copy of a double eigenvalue (docs/method.md, "The eigen solver").
     let mut block = Mat::<f64>::from_fn(n, p, |i, j| match start.get(j) {
-        Some(s) if s.len() == n => s[i],
+        Some(s) if s.len() == n => {
+            let rms = start_rms[j];
+            s[i] + START_NOISE * rms * rng.symmetric()
+        }
         _ => rng.symmetric(),
     });
     deflate_constant(&mut block);

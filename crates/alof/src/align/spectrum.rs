@@ -146,8 +146,11 @@ pub struct MultilevelOptions {
     pub from_vertices: usize,
     /// Coarsen until a level has at most this many vertices (default 16,000).
     pub coarsest: usize,
-    /// Coarse vertices are more than this many edges apart (default 2; 1 coarsens too slowly:
-    /// more levels and a slower solve, docs/method.md, "The eigen solver").
+    /// Coarse vertices are more than this many edges apart (default 1: about 4× fewer
+    /// vertices per level). With 2 (about 9× fewer) the fine iteration crept without
+    /// converging on curved real meshes, where the interpolation reproduces the wanted
+    /// vectors only to second order in the coarse spacing; on a nearly flat disk 2 was faster
+    /// (docs/method.md, "The eigen solver").
     pub radius: usize,
     /// Coarse vertices each fine vertex is interpolated from (default 4).
     pub support: usize,
@@ -170,7 +173,7 @@ impl Default for MultilevelOptions {
         MultilevelOptions {
             from_vertices: 150_000,
             coarsest: 16_000,
-            radius: 2,
+            radius: 1,
             support: 4,
             degree: 2,
             alpha: 16.0,
