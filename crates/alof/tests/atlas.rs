@@ -273,7 +273,14 @@ fn merging_after_the_splits_leaves_fewer_charts_and_shorter_seams() {
     assert_eq!(merged.splits, split.splits);
     let merged = assert_valid("42400-IDGH.stl", merged);
     assert!(merged.map.distortion.l2 <= 1.03);
-    assert!(merged.map.distortion.linf <= split.map.distortion.linf);
+    // The whole map's L∞ is the sliver chart's in both, up to the area normalisation over all
+    // charts, which the merged charts' refined maps move in the 4th digit.
+    assert!(
+        merged.map.distortion.linf <= split.map.distortion.linf * (1.0 + 1e-3),
+        "L∞ {} against {}",
+        merged.map.distortion.linf,
+        split.map.distortion.linf
+    );
 }
 
 #[test]

@@ -99,7 +99,8 @@ fn auto_picks_the_solver_by_chart_size() {
 
 /// Where the refinement runs, a paper's map that folds is replaced by a refined Tutte map, so
 /// the multilevel solve skips its finest level once the prolonged coarse map folds
-/// (`bun_zipper.ply`, whose paper's map flips about half its triangles). It does not where the
+/// (`bun_zipper.ply`, whose paper's map flips about half its triangles uncut, a third after
+/// its seams). It does not where the
 /// map is kept (a cap of 2.4 rad, fold-free) or where the paper's map is asked for
 /// (`RefineMode::Off`).
 #[test]
@@ -127,7 +128,12 @@ fn the_finest_level_is_skipped_only_where_its_map_would_be_thrown_away() {
     assert!(!r.charts[0].eigen_fine_skipped);
     assert!(r.charts[0].eigen_level_iterations[0] > 0);
 
-    let kept = run(&alof::shapes::spherical_cap(1.0, 2.4, 60), &options);
+    // A 2k coarsest level, so that the 11k-vertex cap has levels to skip.
+    let kept = run(
+        &alof::shapes::spherical_cap(1.0, 2.4, 60),
+        &with_solver(Solver::Multilevel),
+    );
+    assert!(kept.charts[0].eigen_levels.len() >= 2);
     assert!(!kept.charts[0].eigen_fine_skipped);
     assert_eq!(kept.charts[0].distortion_raw.flipped, 0);
 }

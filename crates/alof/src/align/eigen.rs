@@ -156,11 +156,12 @@ fn lanczos(
         .collect();
 
     let mut rng = SplitMix64::new(options.seed);
-    // A start vector gets a random part of a tenth of its own size: a start that lies in a
-    // few symmetry classes of B (the principal-axis coordinates of a rotationally symmetric
-    // cap: one of them along the axis) spans no Krylov space that reaches the others, and the
-    // iteration would converge to the smallest eigenvalues of those classes only, missing
-    // the second copy of a double eigenvalue (docs/method.md, "The eigen solver").
+    // A start vector gets a random part (uniform, up to a tenth of its root mean square): a
+    // start that lies in a few symmetry classes of B (the principal-axis coordinates of a
+    // rotationally symmetric cap: one of them along the axis) spans no Krylov space that
+    // reaches the others, and the iteration would converge to the smallest eigenvalues of
+    // those classes only, missing the second copy of a double eigenvalue (docs/method.md,
+    // "The eigen solver").
     let mut block = Mat::<f64>::from_fn(n, p, |i, j| match start.get(j) {
         Some(s) if s.len() == n => {
             let rms = start_rms[j];

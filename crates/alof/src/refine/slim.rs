@@ -45,11 +45,13 @@
 //! whose 2×2 blocks cost about 8× the factorization flops. It is used from the paper's
 //! near-isometric map, where the weights are nearly isotropic; from a far start (a Tutte map)
 //! one scalar per triangle cannot express the anisotropy of the weights (measurements:
-//! docs/method.md, "The fold-free refinement").
+//! docs/method.md, "The fold-free refinement"), so there it only opens the minimisation
+//! ([`SlimOptions::isotropic_until`]), until its steps slow down.
 //!
 //! Stops when the relative energy decrease of an iteration falls below `tolerance`, or (with
 //! `excess_tolerance`) when it falls below that fraction of the energy's excess over an
-//! isometry, or after `max_iterations`. Optionally the weights and factor are refreshed only every
+//! isometry, or where a step with fresh weights and a fresh scaffold lowered only the
+//! scaffold's energy (the chart pressed against itself), or after `max_iterations`. Optionally the weights and factor are refreshed only every
 //! `refresh_every` iterations (a lagged Newton proxy; see [`SlimOptions::refresh_every`]).
 
 use faer::Mat;
@@ -240,8 +242,9 @@ pub struct SlimOutcome {
     pub energy_history: Vec<f64>,
     /// Scaffolds built (with `prevent_overlaps`).
     pub scaffold_rebuilds: usize,
-    /// Whether it stopped by its own test (the tolerances, or no step that lowers the energy
-    /// with fresh weights); false where `max_iterations` or the deadline cut it short.
+    /// Whether it stopped by its own test (the tolerances, no step that lowers the energy with
+    /// fresh weights, or one that lowers only a fresh scaffold's energy); false where
+    /// `max_iterations` or the deadline cut it short.
     pub converged: bool,
     /// Whether the deadline ([`SlimOptions::deadline`]) cut it short.
     pub deadline_reached: bool,
@@ -899,7 +902,10 @@ pub(crate) fn minimize_with_targets_cached(
             scaffold_rebuilds += 1;
         } else if let (Some(edges), Some((combined_frames, tris))) =
             (boundary.as_ref(), combined.as_mut())
+            && global.as_ref().is_none_or(Global::refresh_due)
         {
+            // Re-rested where the step refreshes its matrix: a lagged step solves with the
+            // matrix of the last refresh, which holds that refresh's rest shapes.
             let rest = super::scaffold::Scaffold::rest_frames_at(
                 &tris[triangles.len()..],
                 &work,
@@ -990,11 +996,29 @@ pub(crate) fn minimize_with_targets_cached(
             t *= 0.5;
         }
         if let Some(mut best) = accepted.filter(|_| t == 1.0) {
-            // A full step that lowered the energy: extended while the energy keeps falling.
+            // A full step that lowered the energy: extended while the energy keeps falling,
+            // and with it the chart's own energy (where a scaffold is on), and while the
+            // boundary does not cross itself (where it is not on yet).
             further.resize(work.len(), [0.0; 2]);
+            let mut own_best = if combined.is_some() {
+                own(&trial)
+            } else {
+                best
+            };
             while 2.0 * t <= MAX_EXTENSION && 2.0 * t < 0.8 * t_max {
                 let e = step_to(2.0 * t, &mut further);
-                if e >= best {
+                if e.is_nan() || e >= best {
+                    break;
+                }
+                if combined.is_some() {
+                    let o = own(&further);
+                    if o.is_nan() || o >= own_best {
+                        break;
+                    }
+                    own_best = o;
+                } else if let Some(edges) = boundary.as_ref()
+                    && boundary_crossings(&further[..n], edges) > 0
+                {
                     break;
                 }
                 best = e;
@@ -1004,7 +1028,7 @@ pub(crate) fn minimize_with_targets_cached(
             accepted = Some(best);
         }
         let Some(new_energy) = accepted else {
-            if opening {
+            if opening && refreshed {
                 // The isotropic step gets nowhere: on with the coupled ones.
                 opening = false;
                 isotropic = false;
@@ -1069,7 +1093,7 @@ pub(crate) fn minimize_with_targets_cached(
             global = None;
             continue;
         }
-        if newton_allowed && refreshed && !newton && decrease < options.newton_below {
+        if newton_allowed && !isotropic && refreshed && !newton && decrease < options.newton_below {
             // SLIM slows down: Newton from here on (the tolerance is checked on Newton steps).
             newton = true;
             g.expire();
