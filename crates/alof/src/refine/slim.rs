@@ -854,7 +854,6 @@ pub(crate) fn minimize_with_targets_cached(
     // The isotropic steps that open a far start (`isotropic_until`).
     let mut opening =
         !options.isotropic && options.isotropic_until > 0.0 && soft.is_empty() && cache.is_none();
-    let mut isotropic = options.isotropic || opening;
     let mut newton = false;
     let mut dir: Vec<[f64; 2]> = Vec::new();
     let mut trial: Vec<[f64; 2]> = Vec::new();
@@ -880,13 +879,16 @@ pub(crate) fn minimize_with_targets_cached(
             deadline_reached = true;
             break;
         }
+        let isotropic = options.isotropic || opening;
+        // The chart's own energy at the current map, where a scaffold is on (its weights, and
+        // the stop tests, measure it).
+        let chart_now = scaffolded.then(|| chart_energy(&work[..n]));
         // A new scaffold where the old one held the last step back (a boundary pressed
         // against it); otherwise it is kept, with the symbolic analysis of its pattern, and
         // re-rested at the current map.
         let rebuild = scaffolded && (combined.is_none() || scaffold_blocked);
         fresh_scaffold = rebuild;
-        if let Some(edges) = boundary.as_ref().filter(|_| rebuild) {
-            let e_chart = chart_energy(&work[..n]);
+        if let (Some(edges), Some(e_chart)) = (boundary.as_ref().filter(|_| rebuild), chart_now) {
             let scaffold =
                 super::scaffold::Scaffold::build(&work[..n], edges, e_chart).map_err(|e| {
                     Error::Numerical(format!(
@@ -900,19 +902,24 @@ pub(crate) fn minimize_with_targets_cached(
             combined = Some((frames.concat(&scaffold.frames), tris));
             global = None;
             scaffold_rebuilds += 1;
-        } else if let (Some(edges), Some((combined_frames, tris))) =
-            (boundary.as_ref(), combined.as_mut())
+        } else if let (Some(edges), Some((combined_frames, tris)), Some(e_chart)) =
+            (boundary.as_ref(), combined.as_mut(), chart_now)
             && global.as_ref().is_none_or(Global::refresh_due)
         {
             // Re-rested where the step refreshes its matrix: a lagged step solves with the
-            // matrix of the last refresh, which holds that refresh's rest shapes.
+            // matrix of the last refresh, which holds that refresh's rest shapes. Only the
+            // scaffold's frames, after the chart's, change.
             let rest = super::scaffold::Scaffold::rest_frames_at(
                 &tris[triangles.len()..],
                 &work,
                 edges,
-                chart_energy(&work[..n]),
+                e_chart,
             );
-            *combined_frames = frames.concat(&rest);
+            let chart_triangles = triangles.len();
+            combined_frames.grad.truncate(chart_triangles);
+            combined_frames.grad.extend_from_slice(&rest.grad);
+            combined_frames.area.truncate(chart_triangles);
+            combined_frames.area.extend_from_slice(&rest.area);
         }
         let (fr, tr): (&Frames, &[[u32; 3]]) = match &combined {
             Some((f, t)) => (f, t),
@@ -960,12 +967,7 @@ pub(crate) fn minimize_with_targets_cached(
         g.newton = newton;
         let energy = total(options.energy, fr, tr, &work) + penalty(soft, &work);
         // The chart's own objective (without the scaffold's energy), for the stop tests.
-        let own = |x: &[[f64; 2]]| chart_energy(&x[..n]) + penalty(soft, x);
-        let own_before = if combined.is_some() {
-            own(&work)
-        } else {
-            energy
-        };
+        let own_before = chart_now.map_or(energy, |c| c + penalty(soft, &work));
         dir.resize(work.len(), [0.0; 2]);
         trial.resize(work.len(), [0.0; 2]);
         let refreshed = g.solve(options.energy, fr, tr, &work, soft, &mut dir)?;
@@ -995,27 +997,26 @@ pub(crate) fn minimize_with_targets_cached(
             }
             t *= 0.5;
         }
+        // The chart's own energy at the accepted trial, where a scaffold is on.
+        let mut chart_trial = accepted
+            .filter(|_| combined.is_some())
+            .map(|_| chart_energy(&trial[..n]));
         if let Some(mut best) = accepted.filter(|_| t == 1.0) {
             // A full step that lowered the energy: extended while the energy keeps falling,
             // and with it the chart's own energy (where a scaffold is on), and while the
             // boundary does not cross itself (where it is not on yet).
             further.resize(work.len(), [0.0; 2]);
-            let mut own_best = if combined.is_some() {
-                own(&trial)
-            } else {
-                best
-            };
             while 2.0 * t <= MAX_EXTENSION && 2.0 * t < 0.8 * t_max {
                 let e = step_to(2.0 * t, &mut further);
                 if e.is_nan() || e >= best {
                     break;
                 }
-                if combined.is_some() {
-                    let o = own(&further);
-                    if o.is_nan() || o >= own_best {
+                if let Some(c_best) = chart_trial {
+                    let c = chart_energy(&further[..n]);
+                    if c.is_nan() || c + penalty(soft, &further) >= c_best + penalty(soft, &trial) {
                         break;
                     }
-                    own_best = o;
+                    chart_trial = Some(c);
                 } else if let Some(edges) = boundary.as_ref()
                     && boundary_crossings(&further[..n], edges) > 0
                 {
@@ -1031,7 +1032,6 @@ pub(crate) fn minimize_with_targets_cached(
             if opening && refreshed {
                 // The isotropic step gets nowhere: on with the coupled ones.
                 opening = false;
-                isotropic = false;
                 global = None;
                 continue;
             }
@@ -1052,11 +1052,7 @@ pub(crate) fn minimize_with_targets_cached(
             }
             continue;
         }
-        let own_after = if combined.is_some() {
-            own(&trial)
-        } else {
-            new_energy
-        };
+        let own_after = chart_trial.map_or(new_energy, |c| c + penalty(soft, &trial));
         if own_after >= own_before {
             // Only the scaffold's energy fell: some of its triangles are squeezed (their rest
             // shape is clamped) where the boundary presses against itself. A new scaffold
@@ -1065,7 +1061,6 @@ pub(crate) fn minimize_with_targets_cached(
             // steps may still slide).
             if opening {
                 opening = false;
-                isotropic = false;
                 global = None;
                 continue;
             }
@@ -1085,11 +1080,10 @@ pub(crate) fn minimize_with_targets_cached(
         let excess = own_before - options.energy.isometric_density() * area;
         let small_gain = own_before - own_after < options.excess_tolerance * excess;
         iterations += 1;
-        history.push(chart_energy(&work[..n]) / area);
+        history.push(chart_trial.unwrap_or_else(|| chart_energy(&work[..n])) / area);
         if opening && refreshed && decrease < options.isotropic_until {
             // The isotropic steps slow down: SLIM's coupled steps from here on.
             opening = false;
-            isotropic = false;
             global = None;
             continue;
         }
