@@ -33,7 +33,7 @@ use crate::cut::handles::genus;
 use crate::cut::{bisect, cut_along};
 use crate::mesh::{TriMesh, split_components};
 use crate::pipeline::{
-    ChartReport, Options, Part, Piece, Timings, flatten_chart, flatten_component,
+    ChartReport, FlatChart, Options, Part, Piece, Timings, flatten_chart, flatten_component,
 };
 use crate::refine::RefineMode;
 
@@ -150,7 +150,7 @@ impl Charter<'_> {
                     return Ok(charts);
                 }
             }
-            return self.flatten(&part, spent);
+            return self.flatten(&part, spent, None);
         }
         let splittable = splittable && n_t >= MIN_SPLIT_TRIANGLES;
         if splittable && normal_agreement(&part.mesh) < MIN_NORMAL_AGREEMENT {
@@ -158,14 +158,25 @@ impl Charter<'_> {
                 return Ok(charts);
             }
         }
-        match flatten_chart(&part.mesh, self.test, false) {
-            Ok(flat) => {
+        // The paper map of the test, refined where the part is kept whole (its time is in
+        // `spent` then).
+        let paper = match flatten_chart(&part.mesh, self.test, false) {
+            Ok(mut flat) => {
                 spent.add(&flat.timings);
+                flat.timings = Timings::default();
                 if passes(&flat.report, self.max_stretch, f64::INFINITY) || !splittable {
                     let linf_splittable =
                         depth < MAX_SPLIT_DEPTH && n_t >= MIN_LINF_SPLIT_TRIANGLES;
-                    return self.flatten_within_linf(&part, &graph, depth, spent, linf_splittable);
+                    return self.flatten_within_linf(
+                        &part,
+                        &graph,
+                        depth,
+                        spent,
+                        linf_splittable,
+                        flat,
+                    );
                 }
+                flat
             }
             // Only slits of coincident vertices: open it by a split (or, too small for one,
             // as the seam policy opens such a piece).
@@ -175,7 +186,7 @@ impl Charter<'_> {
                         return Ok(charts);
                     }
                 }
-                return self.flatten(&part, spent);
+                return self.flatten(&part, spent, None);
             }
             // No map of the whole (a numerical failure): its pieces may have one.
             Err(e) => {
@@ -186,7 +197,7 @@ impl Charter<'_> {
                 }
                 return Err(e);
             }
-        }
+        };
         // The paper's map fails the bound: the refined one may pass, where it is small enough
         // for the test to cost less than the split it may save.
         if n_t > MAX_REFINED_TEST_TRIANGLES {
@@ -194,7 +205,7 @@ impl Charter<'_> {
                 return Ok(charts);
             }
         }
-        let refined = match self.flatten(&part, Timings::default()) {
+        let refined = match self.flatten(&part, Timings::default(), Some(paper)) {
             Ok(refined) => refined,
             Err(e) => {
                 return match self.split(&part, &graph, depth, spent, 1)? {
@@ -248,10 +259,11 @@ impl Charter<'_> {
         {
             return (None, spent);
         }
-        let Ok(paper) = flatten_chart(&part.mesh, self.test, false) else {
+        let Ok(mut paper) = flatten_chart(&part.mesh, self.test, false) else {
             return (None, spent);
         };
         spent.add(&paper.timings);
+        paper.timings = Timings::default();
         // Within reach of the refinement: L² excess at most PAPER_EXCESS_FACTOR times the
         // bound's, flips and overlaps included (the refinement starts over from a Tutte map).
         let excess = paper.report.distortion.l2 - 1.0;
@@ -259,7 +271,7 @@ impl Charter<'_> {
         if !within {
             return (None, spent);
         }
-        let Ok(mut flat) = self.flatten(&part, Timings::default()) else {
+        let Ok(mut flat) = self.flatten(&part, Timings::default(), Some(paper)) else {
             return (None, spent);
         };
         let one = flat.pieces.len() == 1
@@ -282,8 +294,9 @@ impl Charter<'_> {
         (piece, Timings::default())
     }
 
-    /// [`Charter::flatten`], then, where `splittable` and a piece's refined map exceeds the L∞
-    /// bound, a split instead (the refined map is dropped); kept where the split is refused.
+    /// [`Charter::flatten`] from the part's paper map `paper`, then, where `splittable` and a
+    /// piece's refined map exceeds the L∞ bound, a split instead (the refined map is dropped);
+    /// kept where the split is refused.
     fn flatten_within_linf(
         &self,
         part: &Part,
@@ -291,8 +304,9 @@ impl Charter<'_> {
         depth: usize,
         spent: Timings,
         splittable: bool,
+        paper: FlatChart,
     ) -> Result<ComponentCharts, Error> {
-        let mut charts = self.flatten(part, Timings::default())?;
+        let mut charts = self.flatten(part, Timings::default(), Some(paper))?;
         let over = charts
             .pieces
             .iter()
@@ -312,10 +326,16 @@ impl Charter<'_> {
         Ok(charts)
     }
 
-    /// Flattens `part` by the seam policy ([`flatten_component`]), its pieces numbered as the
-    /// component; `spent` (the time of the tests) goes with the first piece.
-    fn flatten(&self, part: &Part, spent: Timings) -> Result<ComponentCharts, Error> {
-        let mut pieces = flatten_component(&part.mesh, self.options, false)?;
+    /// Flattens `part` by the seam policy ([`flatten_component`]; from `paper`, the part's
+    /// paper map of the test, where given), its pieces numbered as the component; `spent` (the
+    /// time of the tests) goes with the first piece.
+    fn flatten(
+        &self,
+        part: &Part,
+        spent: Timings,
+        paper: Option<FlatChart>,
+    ) -> Result<ComponentCharts, Error> {
+        let mut pieces = flatten_component(&part.mesh, self.options, false, paper)?;
         for piece in &mut pieces {
             piece
                 .vertices
@@ -431,7 +451,7 @@ mod tests {
                     .collect();
                 pieces.extend(
                     charter
-                        .flatten(&part_of(&mesh, &tris), Timings::default())
+                        .flatten(&part_of(&mesh, &tris), Timings::default(), None)
                         .unwrap()
                         .pieces,
                 );

@@ -638,6 +638,42 @@ struct Attempt {
     rows_used: u32,
 }
 
+/// Candidate columns per task of [`best_place`].
+const PLACE_CHUNK: usize = 16;
+
+/// The best place of a chart, `fps` its footprints in its 4 orientations: (top, turns, x, y)
+/// with the lowest top, then the fewest turns, then the smallest x, over every orientation
+/// and every column x at its lowest free y ([`Atlas::lowest_fit`]); `None` where it fits
+/// nowhere. The columns are tried in parallel: a shared bound, the lowest top found so far,
+/// prunes a candidate only where its top would be higher (ties are kept), so the minimum, and
+/// the layout, do not depend on the threads.
+fn best_place(atlas: &Atlas, fps: &[Footprint; 4]) -> Option<(u32, u8, u32, u32)> {
+    use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
+    let (width, height) = (atlas.width, atlas.height);
+    let candidates: Vec<(u8, u32)> = fps
+        .iter()
+        .enumerate()
+        .filter(|(_, fp)| fp.width <= width && fp.height <= height)
+        .flat_map(|(k, fp)| (0..=width - fp.width).map(move |x| (k as u8, x)))
+        .collect();
+    let bound = AtomicU32::new(u32::MAX);
+    candidates
+        .par_iter()
+        .with_min_len(PLACE_CHUNK)
+        .filter_map(|&(k, x)| {
+            let fp = &fps[k as usize];
+            let top = bound.load(Relaxed);
+            if top < fp.height {
+                return None;
+            }
+            let max_y = (height - fp.height).min(top - fp.height);
+            let y = atlas.lowest_fit(fp, x, max_y)?;
+            bound.fetch_min(y + fp.height, Relaxed);
+            Some((y + fp.height, k, x, y))
+        })
+        .min()
+}
+
 /// Packs the charts `order` (indices into `prepared`) at density `s` into a grid `width`
 /// wide and `height` high; `None` as soon as one does not fit. Each chart, in each of its 4
 /// orientations and at every x, goes to its lowest free y ([`Atlas::lowest_fit`]); the
@@ -681,27 +717,7 @@ fn attempt(
     ];
     let mut rows_used = 0u32;
     for (&i, fps) in order.iter().zip(&footprints) {
-        // (top, x, turns, y): the lowest top wins, then the first found (fewest turns, then
-        // smallest x); later candidates must be strictly lower, which bounds their y.
-        let mut best: Option<(u32, u32, u8, u32)> = None;
-        for (k, fp) in fps.iter().enumerate() {
-            if fp.width > width || fp.height > height {
-                continue;
-            }
-            for x in 0..=width - fp.width {
-                let mut max_y = height - fp.height;
-                if let Some((top, ..)) = best {
-                    if top <= fp.height {
-                        break;
-                    }
-                    max_y = max_y.min(top - fp.height - 1);
-                }
-                if let Some(y) = atlas.lowest_fit(fp, x, max_y) {
-                    best = Some((y + fp.height, x, k as u8, y));
-                }
-            }
-        }
-        let (_, x, turns, y) = best?;
+        let (_, turns, x, y) = best_place(&atlas, fps)?;
         let fp = &fps[turns as usize];
         atlas.place(fp, x, y, padding);
         placements[i] = Placement { turns, at: [x, y] };

@@ -21,7 +21,8 @@ use crate::align::spectrum::Solver;
 use crate::geom::{norm3, signed_area_uv, sub3, triangle_area_3d};
 use crate::mesh::{Topology, TriMesh};
 use crate::metrics::distortion;
-use crate::refine::{RefineMode, RefinePath, refine_chart};
+use crate::metrics::{Distortion, OverlapReport};
+use crate::refine::{RefineMode, RefinePath, RefineReport, refine_chart};
 
 /// A chart's map from [`flatten_chart`].
 #[derive(Debug)]
@@ -37,6 +38,9 @@ pub(crate) struct FlatChart {
     /// keep it for the constrained solves of §4–5; otherwise it is freed right after the eigen
     /// solve, before the refinement.
     pub b: Option<SparseColMat<u32, f64>>,
+    /// The chart's boundary loops (the Tutte start's), for refining the map later
+    /// ([`refine_flat`]).
+    pub loops: Vec<Vec<u32>>,
 }
 
 /// Coordinates of the vertices in their best-fit plane (the two principal axes of the
@@ -147,6 +151,7 @@ pub(crate) fn flatten_chart(
         mut report,
         timings,
         mut b,
+        loops,
     } = flatten_chart_core(&unit, options, keep_b)?;
     drop(unit);
     check_finite(&uv)?;
@@ -178,7 +183,51 @@ pub(crate) fn flatten_chart(
         report,
         timings,
         b,
+        loops,
     })
+}
+
+/// Refines a chart's map that [`flatten_chart`] made with the refinement off (the paper's map,
+/// aspect-corrected) as [`flatten_chart`] with `options` would have refined it, without
+/// solving the paper's method again: the map is scaled to the chart's unit size
+/// ([`unit_scale`], exact: a power of two), refined and scored ([`refine_and_score`]), scaled
+/// back, turned by [`fix_half_turn`] and checked to be finite. The paper map's figures
+/// (spectrum, `distortion_raw`) are kept; the refinement's time is added to the chart's.
+/// `options.raw` keeps the map as it is. For the atlas, whose stretch test is that paper map.
+pub(crate) fn refine_flat(
+    mesh: &TriMesh,
+    mut flat: FlatChart,
+    options: &Options,
+) -> Result<FlatChart, Error> {
+    if options.raw {
+        return Ok(flat);
+    }
+    let f = unit_scale(&mesh.positions);
+    let scaled;
+    let unit = if f == 1.0 {
+        mesh
+    } else {
+        scaled = TriMesh {
+            positions: mesh.positions.iter().map(|p| p.map(|x| x * f)).collect(),
+            triangles: mesh.triangles.clone(),
+        };
+        flat.uv.iter_mut().for_each(|p| *p = [p[0] * f, p[1] * f]);
+        &scaled
+    };
+    let (refine, distortion, overlaps) =
+        refine_and_score(unit, &flat.loops, &mut flat.uv, options, &mut flat.timings)?;
+    if f != 1.0 {
+        let inv = 1.0 / f;
+        flat.uv
+            .iter_mut()
+            .for_each(|p| *p = [p[0] * inv, p[1] * inv]);
+    }
+    check_finite(&flat.uv)?;
+    fix_half_turn(&mut flat.uv);
+    flat.report.refine = Some(refine);
+    flat.report.distortion = distortion;
+    flat.report.overlaps = overlaps;
+    Ok(flat)
 }
 
 /// The last guard against garbage output: a chart map with a NaN or infinite UV is a
@@ -344,36 +393,18 @@ fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result
     let normalization = normalize(&mesh.positions, &mesh.triangles, &mut uv, !options.raw);
     t.normalize = s.elapsed();
     let s = Instant::now();
-    let refine = if options.raw {
-        None
-    } else {
-        Some(refine_chart(
-            &mesh.positions,
-            &mesh.triangles,
-            &loops,
-            &mut uv,
-            &options.refine,
-        )?)
-    };
-    t.refine = s.elapsed();
-    let s = Instant::now();
     let distortion_raw = distortion(&mesh.positions, &mesh.triangles, &raw_uv, &mesh.triangles);
-    // Where the refinement left the map as it was, its "before" figures are the final ones.
-    let unchanged = refine.as_ref().is_some_and(|r| {
-        matches!(
-            r.path,
-            RefinePath::Off
-                | RefinePath::PaperKept
-                | RefinePath::Failed
-                | RefinePath::NearIsometric
-        )
-    });
-    let dist = match &refine {
-        Some(r) if unchanged => r.before.clone(),
-        _ => distortion(&mesh.positions, &mesh.triangles, &uv, &mesh.triangles),
+    t.metrics += s.elapsed();
+    let (refine, dist, overlaps) = if options.raw {
+        let s = Instant::now();
+        let dist = distortion(&mesh.positions, &mesh.triangles, &uv, &mesh.triangles);
+        let overlaps = crate::metrics::overlaps(&uv, &mesh.triangles);
+        t.metrics += s.elapsed();
+        (None, dist, overlaps)
+    } else {
+        let (r, dist, overlaps) = refine_and_score(mesh, &loops, &mut uv, options, &mut t)?;
+        (Some(r), dist, overlaps)
     };
-    let overlaps = crate::metrics::overlaps(&uv, &mesh.triangles);
-    t.metrics = s.elapsed();
     let report = ChartReport {
         component: 0,
         cut: None,
@@ -410,5 +441,34 @@ fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result
         report,
         timings: t,
         b,
+        loops,
     })
+}
+
+/// The refinement of a chart's map `uv` (in place; [`refine_chart`] with `options.refine`),
+/// then its distortion and overlaps; their times are added to `t` (refine, metrics).
+fn refine_and_score(
+    mesh: &TriMesh,
+    loops: &[Vec<u32>],
+    uv: &mut Vec<[f64; 2]>,
+    options: &Options,
+    t: &mut Timings,
+) -> Result<(RefineReport, Distortion, OverlapReport), Error> {
+    let s = Instant::now();
+    let refine = refine_chart(&mesh.positions, &mesh.triangles, loops, uv, &options.refine)?;
+    t.refine += s.elapsed();
+    let s = Instant::now();
+    // Where the refinement left the map as it was, its "before" figures are the final ones.
+    let unchanged = matches!(
+        refine.path,
+        RefinePath::Off | RefinePath::PaperKept | RefinePath::Failed | RefinePath::NearIsometric
+    );
+    let dist = if unchanged {
+        refine.before.clone()
+    } else {
+        distortion(&mesh.positions, &mesh.triangles, uv, &mesh.triangles)
+    };
+    let overlaps = crate::metrics::overlaps(uv, &mesh.triangles);
+    t.metrics += s.elapsed();
+    Ok((refine, dist, overlaps))
 }

@@ -57,7 +57,7 @@ pub(crate) fn build_charts(
             flatten_chart(&comp.mesh, options, keep_b)
                 .map(|flat| vec![Piece::whole(&comp.mesh, flat)])
         } else {
-            flatten_component(&comp.mesh, options, keep_b)
+            flatten_component(&comp.mesh, options, keep_b, None)
         };
         match result {
             Ok(comp_pieces) => {

@@ -13,7 +13,7 @@ mod obj;
 pub use obj::ObjArrays;
 mod seams;
 
-pub(crate) use chart::flatten_chart;
+pub(crate) use chart::{FlatChart, flatten_chart};
 pub(crate) use charts::{Charts, assemble_charts, build_charts, check_valid};
 pub(crate) use seams::{Part, Piece, flatten_component};
 

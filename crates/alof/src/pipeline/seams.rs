@@ -29,7 +29,7 @@
 //! exactly as with [`super::CutMode::Off`]; where that map fails, seams come before
 //! untangling.
 
-use super::chart::{FlatChart, flatten_chart, is_slit_of_dropped_faces};
+use super::chart::{FlatChart, flatten_chart, is_slit_of_dropped_faces, refine_flat};
 use super::{ChartReport, Options, Timings};
 use crate::Error;
 use crate::cut::graph::EdgeGraph;
@@ -95,7 +95,9 @@ fn refinement_failed(report: &ChartReport) -> bool {
 /// Flattens one connected component, cutting it where [`super::CutMode::Auto`] says so.
 /// Returns its charts.
 ///
-/// Keeps each chart's B when `keep_b`.
+/// Keeps each chart's B when `keep_b`. `paper`: the component's paper map, made by
+/// [`flatten_chart`] with the same options but the refinement off; where the component is
+/// flattened whole (genus 0, open), it is refined ([`refine_flat`]) instead of solved again.
 ///
 /// # Errors
 /// As [`flatten_chart`]; a closed component that cannot be opened (a single vertex) is
@@ -104,6 +106,7 @@ pub(crate) fn flatten_component(
     mesh: &TriMesh,
     options: &Options,
     keep_b: bool,
+    paper: Option<FlatChart>,
 ) -> Result<Vec<Piece>, Error> {
     let graph = EdgeGraph::new(mesh);
     let loop_sizes = graph.boundary_loop_sizes();
@@ -125,7 +128,10 @@ pub(crate) fn flatten_component(
         drop(graph);
         let mut opts = options.clone();
         opts.refine.untangle = false;
-        let first = flatten_chart(mesh, &opts, keep_b)?;
+        let first = match paper {
+            Some(paper) => refine_flat(mesh, paper, &opts)?,
+            None => flatten_chart(mesh, &opts, keep_b)?,
+        };
         if !refinement_failed(&first.report) {
             return Ok(vec![Piece::whole(mesh, first)]);
         }
