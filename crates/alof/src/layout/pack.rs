@@ -93,6 +93,68 @@ pub(super) fn min_area_rotation(hull: &[[f64; 2]]) -> (f64, f64) {
     (best.1[0], -best.1[1])
 }
 
+/// Angles sampled over a quarter turn by [`min_square_rotation`] (its objective has period
+/// π/2), before the golden-section refinement around the best.
+const SQUARE_SAMPLES: usize = 360;
+
+/// Golden-section steps of [`min_square_rotation`] around its best sample (each shrinks the
+/// bracket of two sample spacings by 0.618: 40 steps bring it below 1e-9 rad).
+const SQUARE_REFINEMENTS: usize = 40;
+
+/// The rotation (c, s) = (cos α, sin α) that turns the points `hull` (a convex hull) to their
+/// smallest axis-aligned bounding *square*, side max(w(α), h(α)): what bounds a chart's
+/// density in a square atlas of its own, and can be up to √2 smaller than the minimum-area
+/// rectangle's longer side (an elongated chart laid along the diagonal). max(w, h) has period
+/// π/2 in α; it is sampled at [`SQUARE_SAMPLES`] angles and refined by golden section
+/// within a sample spacing of the best (a local minimum: the objective is piecewise smooth).
+/// Deterministic; ties go to the smaller angle.
+pub(super) fn min_square_rotation(hull: &[[f64; 2]]) -> (f64, f64) {
+    let side = |a: f64| {
+        let (c, s) = (a.cos(), a.sin());
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in hull {
+            let q = [c * p[0] - s * p[1], s * p[0] + c * p[1]];
+            for k in 0..2 {
+                lo[k] = lo[k].min(q[k]);
+                hi[k] = hi[k].max(q[k]);
+            }
+        }
+        (hi[0] - lo[0]).max(hi[1] - lo[1])
+    };
+    let step = std::f64::consts::FRAC_PI_2 / SQUARE_SAMPLES as f64;
+    let mut best = (side(0.0), 0.0);
+    for k in 1..SQUARE_SAMPLES {
+        let a = k as f64 * step;
+        let w = side(a);
+        if w < best.0 {
+            best = (w, a);
+        }
+    }
+    let g = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut lo, mut hi) = (best.1 - step, best.1 + step);
+    let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+    let (mut f1, mut f2) = (side(x1), side(x2));
+    for _ in 0..SQUARE_REFINEMENTS {
+        if f1 <= f2 {
+            hi = x2;
+            (x2, f2) = (x1, f1);
+            x1 = hi - g * (hi - lo);
+            f1 = side(x1);
+        } else {
+            lo = x1;
+            (x1, f1) = (x2, f2);
+            x2 = lo + g * (hi - lo);
+            f2 = side(x2);
+        }
+    }
+    for (f, x) in [(f1, x1), (f2, x2)] {
+        if f < best.0 {
+            best = (f, x);
+        }
+    }
+    (best.1.cos(), best.1.sin())
+}
+
 /// Turns `chart` in place, rigidly about the centroid g of its finite points, p ↦ R(p − g),
 /// to its minimum-area bounding rectangle, axis-aligned and landscape (width ≥ height; a
 /// turn by 90° is exact). Charts whose finite points are fewer than 3 distinct ones or all
@@ -566,6 +628,39 @@ mod tests {
                 area(c, s)
             );
         }
+    }
+
+    #[test]
+    fn smallest_square_of_a_rectangle_is_at_45_degrees() {
+        // A w × h rectangle turned by θ has the box w|cos θ| + h|sin θ| by w|sin θ| + h|cos θ|:
+        // the larger side is least at 45°, (w + h)/√2 (here 3.5355 against 4 when axis-aligned).
+        for a in [0.0, 0.3, 1.2, 2.9] {
+            let corners =
+                [[-2.0, -0.5], [2.0, -0.5], [2.0, 0.5], [-2.0, 0.5]].map(|p| rotate(p, a));
+            let hull = convex_hull(&corners);
+            let (c, s) = min_square_rotation(&hull);
+            assert!((c.hypot(s) - 1.0).abs() < 1e-15);
+            let turned: Vec<[f64; 2]> = hull
+                .iter()
+                .map(|p| [c * p[0] - s * p[1], s * p[0] + c * p[1]])
+                .collect();
+            let (lo, hi) = bbox(&turned).unwrap();
+            let side = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+            let want = 5.0 / 2f64.sqrt();
+            assert!(
+                (side - want).abs() < 1e-9,
+                "angle {a}: side {side}, want {want}"
+            );
+        }
+        // A square is its own smallest square: the side stays 1 (within the refinement).
+        let unit = convex_hull(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
+        let (c, s) = min_square_rotation(&unit);
+        let turned: Vec<[f64; 2]> = unit
+            .iter()
+            .map(|p| [c * p[0] - s * p[1], s * p[0] + c * p[1]])
+            .collect();
+        let (lo, hi) = bbox(&turned).unwrap();
+        assert!((hi[0] - lo[0]).max(hi[1] - lo[1]) < 1.0 + 1e-12);
     }
 
     #[test]

@@ -7,12 +7,12 @@
 //! [i, i + 1] × [j, j + 1]; the output UVs are texel coordinates / resolution, in [0, 1]².
 //!
 //! - [`pack_texels`] rasterizes each chart conservatively (every texel a triangle meets),
-//!   tries it in 4 orientations and drops it into the lowest free place of the grid (holes
+//!   tries it in 4 or 8 orientations and drops it into the lowest free place of the grid (holes
 //!   included), its raw footprint kept off the padded footprints of the charts already placed;
 //!   without a fixed density, it searches the largest one at which everything fits.
 //! - [`check_texel_padding`] checks a packed atlas independently of the packer.
 
-use super::pack::{convex_hull, min_area_rotation};
+use super::pack::{convex_hull, min_area_rotation, min_square_rotation};
 use rayon::prelude::*;
 use std::f64::consts::FRAC_PI_2;
 
@@ -96,7 +96,8 @@ pub struct TexelPacking {
     /// Angle each chart was turned by, radians in (−π, π] (0 for charts without points).
     pub rotations: Vec<f64>,
     /// Densities tried (each a full packing attempt): at most 1 + 40 (descent) + 4
-    /// (bisection) = 45 with an automatic density, 1 with a fixed one.
+    /// (bisection) = 45 per set of orientations with an automatic density (twice that where a
+    /// chart has a square orientation), 1 or 2 with a fixed one.
     pub tries: u32,
 }
 
@@ -391,19 +392,42 @@ struct Prepared {
     area: f64,
 }
 
+/// A square orientation is kept beside the minimum-area rectangle's only where it shrinks the
+/// chart's longer side by more than this fraction.
+const SQUARE_GAIN: f64 = 1e-3;
+
 impl Prepared {
-    fn new(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> Self {
+    /// The chart's orientations tried by the packer: turned about its centroid to its
+    /// minimum-area rectangle (first), and, where that shrinks its longer side by more than
+    /// [`SQUARE_GAIN`], to its smallest bounding square ([`min_square_rotation`]), which an
+    /// elongated chart reaches near the diagonal.
+    fn variants(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> Vec<Self> {
         let hull = convex_hull(points);
         let n = points.len().max(1) as f64;
         let g = points
             .iter()
             .fold([0.0, 0.0], |s, p| [s[0] + p[0] / n, s[1] + p[1] / n]);
-        let (c, s) = if hull.len() >= 3 {
-            let centred: Vec<[f64; 2]> = hull.iter().map(|p| [p[0] - g[0], p[1] - g[1]]).collect();
-            min_area_rotation(&centred)
+        if hull.len() < 3 {
+            return vec![Prepared::turned(points, triangles, g, (1.0, 0.0))];
+        }
+        let centred: Vec<[f64; 2]> = hull.iter().map(|p| [p[0] - g[0], p[1] - g[1]]).collect();
+        let base = Prepared::turned(points, triangles, g, min_area_rotation(&centred));
+        let square = Prepared::turned(points, triangles, g, min_square_rotation(&centred));
+        let side = |p: &Prepared| p.size[0].max(p.size[1]);
+        if side(&square) < side(&base) * (1.0 - SQUARE_GAIN) {
+            vec![base, square]
         } else {
-            (1.0, 0.0)
-        };
+            vec![base]
+        }
+    }
+
+    /// The chart turned by (c, s) = (cos α, sin α) about `g`.
+    fn turned(
+        points: &[[f64; 2]],
+        triangles: &[[u32; 3]],
+        g: [f64; 2],
+        (c, s): (f64, f64),
+    ) -> Self {
         let turned: Vec<[f64; 2]> = points
             .iter()
             .map(|p| {
@@ -626,6 +650,8 @@ impl Atlas {
 /// Where a chart went: `turns` quarter turns of its base frame, box lower-left at texel `at`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Placement {
+    /// Which of the chart's orientations ([`Prepared::variants`]).
+    variant: u8,
     turns: u8,
     at: [u32; 2],
 }
@@ -633,26 +659,29 @@ struct Placement {
 /// A packing attempt at one density.
 struct Attempt {
     placements: Vec<Placement>,
-    /// Per chart: the base frame's box and offset at this density.
-    frames: Vec<([u32; 2], [f64; 2])>,
+    /// Per chart and orientation: the frame's box and offset at this density.
+    frames: Vec<Vec<([u32; 2], [f64; 2])>>,
     rows_used: u32,
 }
 
 /// Candidate columns per task of [`best_place`].
 const PLACE_CHUNK: usize = 16;
 
-/// The best place of a chart, `fps` its footprints in its 4 orientations: (top, turns, x, y)
-/// with the lowest top, then the fewest turns, then the smallest x, over every orientation
-/// and every column x at its lowest free y ([`Atlas::lowest_fit`]); `None` where it fits
-/// nowhere. The columns are tried in parallel: a shared bound, the lowest top found so far,
-/// prunes a candidate only where its top would be higher (ties are kept), so the minimum, and
-/// the layout, do not depend on the threads.
-fn best_place(atlas: &Atlas, fps: &[Footprint; 4]) -> Option<(u32, u8, u32, u32)> {
+/// The best place of a chart, `fps` its footprints (4 quarter turns per orientation, in the
+/// order of [`Prepared::variants`]; `None` for an orientation too large for the grid):
+/// (top, k, x, y), k the footprint's index, with the lowest top, then the smallest k (the
+/// first orientation, the fewest turns), then the smallest x, over every footprint and every
+/// column x at its lowest free y ([`Atlas::lowest_fit`]); `None` where it fits nowhere. The
+/// columns are tried in parallel: a shared bound, the lowest top found so far, prunes a
+/// candidate only where its top would be higher (ties are kept), so the minimum, and the
+/// layout, do not depend on the threads.
+fn best_place(atlas: &Atlas, fps: &[Option<Footprint>]) -> Option<(u32, u8, u32, u32)> {
     use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
     let (width, height) = (atlas.width, atlas.height);
     let candidates: Vec<(u8, u32)> = fps
         .iter()
         .enumerate()
+        .filter_map(|(k, fp)| fp.as_ref().map(|fp| (k, fp)))
         .filter(|(_, fp)| fp.width <= width && fp.height <= height)
         .flat_map(|(k, fp)| (0..=width - fp.width).map(move |x| (k as u8, x)))
         .collect();
@@ -661,7 +690,7 @@ fn best_place(atlas: &Atlas, fps: &[Footprint; 4]) -> Option<(u32, u8, u32, u32)
         .par_iter()
         .with_min_len(PLACE_CHUNK)
         .filter_map(|&(k, x)| {
-            let fp = &fps[k as usize];
+            let fp = fps[k as usize].as_ref().expect("a candidate's footprint");
             let top = bound.load(Relaxed);
             if top < fp.height {
                 return None;
@@ -674,12 +703,15 @@ fn best_place(atlas: &Atlas, fps: &[Footprint; 4]) -> Option<(u32, u8, u32, u32)
         .min()
 }
 
-/// Packs the charts `order` (indices into `prepared`) at density `s` into a grid `width`
-/// wide and `height` high; `None` as soon as one does not fit. Each chart, in each of its 4
-/// orientations and at every x, goes to its lowest free y ([`Atlas::lowest_fit`]); the
-/// placement with the lowest top, then the fewest turns, then the smallest x wins.
+/// Packs the charts `order` (indices into `variants`, each chart's orientations, of which the
+/// first `orientations` are tried) at density `s` into a grid `width` wide and `height` high; `None` as soon as one does not fit. Each
+/// chart, in each orientation and quarter turn whose box fits the grid and at every x, goes to
+/// its lowest free y ([`Atlas::lowest_fit`]); the placement with the lowest top, then the first
+/// orientation and the fewest turns, then the smallest x wins ([`best_place`]).
+#[allow(clippy::too_many_arguments)]
 fn attempt(
-    prepared: &[Prepared],
+    variants: &[Vec<Prepared>],
+    orientations: usize,
     triangles: &[Vec<[u32; 3]>],
     order: &[usize],
     s: f64,
@@ -687,40 +719,56 @@ fn attempt(
     height: u32,
     padding: u32,
 ) -> Option<Attempt> {
-    let frames: Vec<([u32; 2], [f64; 2])> = prepared.iter().map(|p| p.frame(s)).collect();
-    if order
+    let frames: Vec<Vec<([u32; 2], [f64; 2])>> = variants
         .iter()
-        .any(|&i| frames[i].0[0].max(frames[i].0[1]) > width.min(height))
-    {
+        .map(|v| v.iter().take(orientations).map(|p| p.frame(s)).collect())
+        .collect();
+    let fits = |f: &([u32; 2], [f64; 2])| f.0[0].max(f.0[1]) <= width.min(height);
+    if order.iter().any(|&i| !frames[i].iter().any(fits)) {
         return None;
     }
-    let footprints: Vec<[Footprint; 4]> = order
+    let footprints: Vec<Vec<Option<Footprint>>> = order
         .par_iter()
         .map(|&i| {
-            let (size, offset) = frames[i];
-            let pts = prepared[i].texel_points(s, offset);
-            let base = rasterize(&pts, &triangles[i], size);
-            [0, 1, 2, 3].map(|k| turned_footprint(&base, k))
+            variants[i]
+                .iter()
+                .zip(&frames[i])
+                .flat_map(|(p, frame)| {
+                    let base = fits(frame).then(|| {
+                        let (size, offset) = *frame;
+                        rasterize(&p.texel_points(s, offset), &triangles[i], size)
+                    });
+                    (0..4u8).map(move |k| base.as_ref().map(|b| turned_footprint(b, k)))
+                })
+                .collect()
         })
         .collect();
-    let texels: u64 = footprints.iter().map(|f| f[0].texels).sum();
+    let texels: u64 = footprints
+        .iter()
+        .map(|f| f.iter().flatten().map(|fp| fp.texels).min().unwrap_or(0))
+        .sum();
     if texels > width as u64 * height as u64 {
         return None;
     }
     let mut atlas = Atlas::new(width, height);
     let mut placements = vec![
         Placement {
+            variant: 0,
             turns: 0,
             at: [0, 0]
         };
-        prepared.len()
+        variants.len()
     ];
     let mut rows_used = 0u32;
     for (&i, fps) in order.iter().zip(&footprints) {
-        let (_, turns, x, y) = best_place(&atlas, fps)?;
-        let fp = &fps[turns as usize];
+        let (_, k, x, y) = best_place(&atlas, fps)?;
+        let fp = fps[k as usize].as_ref().expect("the footprint placed");
         atlas.place(fp, x, y, padding);
-        placements[i] = Placement { turns, at: [x, y] };
+        placements[i] = Placement {
+            variant: k / 4,
+            turns: k % 4,
+            at: [x, y],
+        };
         rows_used = rows_used.max(y + fp.height);
     }
     Some(Attempt {
@@ -728,6 +776,53 @@ fn attempt(
         frames,
         rows_used,
     })
+}
+
+/// The largest density above `floor` at which `try_at` packs, searched from the upper bound
+/// `hi`: steps by [`DESCENT`] down until a packing succeeds or the next step would not be above
+/// `floor` (at most [`MAX_DESCENT`]), then [`BISECTIONS`] bisections of log s between the
+/// success (or, where there is none, the floor) and the last failure. Returns the density and
+/// its packing (`None` where no density succeeded), the densities tried, and the smallest one
+/// tried.
+fn largest_density(
+    try_at: impl Fn(f64) -> Option<Attempt>,
+    hi: f64,
+    floor: f64,
+) -> (Option<(f64, Attempt)>, u32, f64) {
+    let mut tries = 0;
+    let mut best: Option<(f64, Attempt)> = None;
+    let mut failed: Option<f64> = None;
+    let mut smallest = hi;
+    let mut s = hi;
+    for _ in 0..=MAX_DESCENT {
+        if s <= floor {
+            break;
+        }
+        tries += 1;
+        smallest = s;
+        if let Some(a) = try_at(s) {
+            best = Some((s, a));
+            break;
+        }
+        failed = Some(s);
+        s *= DESCENT;
+    }
+    let mut lo = best.as_ref().map_or(floor, |b| b.0);
+    if let Some(mut up) = failed.filter(|_| lo > 0.0) {
+        for _ in 0..BISECTIONS {
+            let mid = (lo * up).sqrt();
+            tries += 1;
+            smallest = smallest.min(mid);
+            match try_at(mid) {
+                Some(a) => {
+                    lo = mid;
+                    best = Some((mid, a));
+                }
+                None => up = mid,
+            }
+        }
+    }
+    (best, tries, smallest)
 }
 
 /// Packs the charts on a `resolution × resolution` texel grid, rigidly (rotation and
@@ -742,21 +837,29 @@ fn attempt(
 ///    triangles meet (separating axes: x, y and the 3 edge normals), so even slivers thinner
 ///    than a texel mark what they cross. The chart is centred in a texel box of sides
 ///    ⌈s·w + 4δ⌉ × ⌈s·h + 4δ⌉ (w × h its rectangle, δ = 1e-7 texels).
-/// 2. **Orientations.** Each chart is first turned about its centroid to its minimum-area
-///    rectangle (convex hull, rotating calipers: `layout::pack`); its box is then tried in
-///    4 exact quarter turns (x, y) ↦ (h − y, x), whose footprints are the turned bitmaps.
+/// 2. **Orientations.** Each chart is turned about its centroid to its minimum-area
+///    rectangle (convex hull, rotating calipers: `layout::pack`) and, where that shrinks its
+///    longer side by more than 0.1%, also to its smallest bounding square (sampled rotations
+///    refined by golden section: an elongated chart near the diagonal, up to √2 shorter); each
+///    box is tried in 4 exact quarter turns (x, y) ↦ (h − y, x), whose footprints are the
+///    turned bitmaps.
 /// 3. **Placement.** Charts by decreasing area (ties by index). Each is tried in every
-///    orientation at every column x, at the lowest y where its raw footprint meets none of the
-///    placed footprints dilated by `padding` (Chebyshev): holes under overhangs and concavities
-///    are used. The lowest top wins, then the fewest turns, then the smallest x. Two charts'
-///    texels are then more than `padding` apart in Chebyshev distance. Boxes lie inside the
-///    grid (no margin to the border).
-/// 4. **Density.** With `texels_per_unit: Some(s)`, s is used as given. With `None`, the upper
-///    bound is `min(resolution / sqrt(Σ areas), (resolution − 10⁻³) / longest side)`
-///    (utilization 1; every box fits); from it, steps by a factor 0.9 down until a packing
-///    succeeds (≤ 40), then 4 bisections of log s between the last failure and the success; the
-///    packing at the largest feasible s is kept. At most 45 tries, each stopping at the first
-///    chart that does not fit.
+///    orientation at every column x (in parallel), at the lowest y where its raw footprint
+///    meets none of the placed footprints dilated by `padding` (Chebyshev): holes under
+///    overhangs and concavities are used. The lowest top wins, then the first orientation and
+///    the fewest turns, then the smallest x. Two charts' texels are then more than `padding`
+///    apart in Chebyshev distance. Boxes lie inside the grid (no margin to the border).
+/// 4. **Density.** With `texels_per_unit: Some(s)`, s is used as given (with the
+///    minimum-area orientations, or, where they do not fit, with the square ones too). With
+///    `None`, first with the minimum-area orientations alone: the upper bound is
+///    `min(resolution / sqrt(Σ areas), (resolution − 10⁻³) / longest side)` (utilization 1;
+///    every box fits); from it, steps by a factor 0.9 down until a packing succeeds (≤ 40),
+///    then 4 bisections of log s between the last failure and the success. Then, where a chart
+///    has a square orientation, with all orientations, from their own upper bound (the longest
+///    side in each chart's most compact orientation) down to the density found, and 4
+///    bisections: the greedy placement can do worse with more choices, so the denser packing
+///    is kept (the first on a tie). At most 2 × 45 tries, each stopping at the first chart
+///    that does not fit.
 ///
 /// Charts without points take no room (rotation 0). A chart's points that no triangle uses
 /// follow its motion and stay inside its box. The result is deterministic (parallel
@@ -808,27 +911,44 @@ pub fn pack_texels(
             }
         }
     }
-    let prepared: Vec<Prepared> = charts
+    let variants: Vec<Vec<Prepared>> = charts
         .par_iter()
         .zip(triangles)
-        .map(|(p, t)| Prepared::new(p, t))
+        .map(|(p, t)| Prepared::variants(p, t))
         .collect();
     let mut order: Vec<usize> = (0..charts.len())
         .filter(|&i| !charts[i].is_empty())
         .collect();
     order.sort_by(|&a, &b| {
-        prepared[b]
+        variants[b][0]
             .area
-            .total_cmp(&prepared[a].area)
+            .total_cmp(&variants[a][0].area)
             .then(a.cmp(&b))
     });
-    let area: f64 = order.iter().map(|&i| prepared[i].area).sum();
-    let longest = order
-        .iter()
-        .map(|&i| prepared[i].size[0].max(prepared[i].size[1]))
-        .fold(0.0, f64::max);
-    let try_at =
-        |s: f64, height: u32| attempt(&prepared, triangles, &order, s, resolution, height, padding);
+    let area: f64 = order.iter().map(|&i| variants[i][0].area).sum();
+    // A chart's longer side in its most compact orientation (the one that bounds s).
+    let side = |i: usize| {
+        variants[i]
+            .iter()
+            .map(|p| p.size[0].max(p.size[1]))
+            .fold(f64::INFINITY, f64::min)
+    };
+    let longest = order.iter().map(|&i| side(i)).fold(0.0, f64::max);
+    let try_at = |orientations: usize, s: f64, height: u32| {
+        attempt(
+            &variants,
+            orientations,
+            triangles,
+            &order,
+            s,
+            resolution,
+            height,
+            padding,
+        )
+    };
+    // With the minimum-area orientations alone, and with the square ones too where a chart
+    // has one: the greedy placement can do worse with more choices, so both are packed.
+    let more = variants.iter().any(|v| v.len() > 1);
 
     let mut tries = 0u32;
     let (s, packed) = if order.is_empty() {
@@ -836,7 +956,11 @@ pub fn pack_texels(
         (s, None)
     } else if let Some(s) = options.texels_per_unit {
         for &i in &order {
-            let (size, _) = prepared[i].frame(s);
+            let size = variants[i]
+                .iter()
+                .map(|p| p.frame(s).0)
+                .min_by_key(|size| size[0].max(size[1]))
+                .expect("every chart has an orientation");
             if size[0].max(size[1]) > resolution {
                 return Err(TexelError::ChartTooLarge {
                     chart: i,
@@ -847,11 +971,18 @@ pub fn pack_texels(
             }
         }
         tries += 1;
-        match try_at(s, resolution) {
+        let fitted = try_at(1, s, resolution).or_else(|| {
+            more.then(|| {
+                tries += 1;
+                try_at(2, s, resolution)
+            })
+            .flatten()
+        });
+        match fitted {
             Some(a) => (s, Some(a)),
             None => {
                 let tall = resolution.saturating_mul(OVERFLOW_ROWS);
-                let rows = try_at(s, tall).map(|a| a.rows_used);
+                let rows = try_at(2, s, tall).map(|a| a.rows_used);
                 return Err(TexelError::DoesNotFit {
                     rows,
                     texels_per_unit: s,
@@ -861,46 +992,50 @@ pub fn pack_texels(
         }
     } else {
         let r = resolution as f64;
-        let mut hi = (r / area.sqrt()).min((r - 1e-3) / longest);
-        if !(hi.is_finite() && hi > 0.0) {
+        let upper = |longest: f64| {
+            let hi = (r / area.sqrt()).min((r - 1e-3) / longest);
             // Only degenerate charts (points, or a zero-length side): any density will do.
-            hi = 1.0;
-        }
-        let mut best: Option<(f64, Attempt)> = None;
-        let mut failed: Option<f64> = None;
-        let mut s = hi;
-        for _ in 0..=MAX_DESCENT {
-            tries += 1;
-            if let Some(a) = try_at(s, resolution) {
-                best = Some((s, a));
-                break;
+            if hi.is_finite() && hi > 0.0 { hi } else { 1.0 }
+        };
+        let base_longest = order
+            .iter()
+            .map(|&i| variants[i][0].size[0].max(variants[i][0].size[1]))
+            .fold(0.0, f64::max);
+        let search = |orientations: usize, hi: f64| {
+            largest_density(|s| try_at(orientations, s, resolution), hi, 0.0)
+        };
+        let base = search(1, upper(base_longest));
+        // The square orientations only where they may pack denser: searched down to the
+        // density of the minimum-area ones, or from scratch.
+        let square = match &base.0 {
+            _ if !more => (None, 0, base.2),
+            Some((s_base, _)) => {
+                let hi = upper(longest);
+                if hi > *s_base {
+                    largest_density(|s| try_at(2, s, resolution), hi, *s_base)
+                } else {
+                    (None, 0, base.2)
+                }
             }
-            failed = Some(s);
-            s *= DESCENT;
-        }
-        let Some((mut lo, mut kept)) = best else {
+            None => search(2, upper(longest)),
+        };
+        tries += base.1 + square.1;
+        // The larger density wins; the minimum-area orientations on a tie.
+        let best = match (base.0, square.0) {
+            (Some(b), Some(q)) if q.0 > b.0 => Some(q),
+            (Some(b), _) => Some(b),
+            (None, q) => q,
+        };
+        let Some((s, kept)) = best else {
             return Err(TexelError::NoFit {
                 charts: order.len(),
                 resolution,
                 padding,
-                texels_per_unit: s / DESCENT,
+                texels_per_unit: base.2.min(square.2),
                 tries,
             });
         };
-        if let Some(mut up) = failed {
-            for _ in 0..BISECTIONS {
-                let mid = (lo * up).sqrt();
-                tries += 1;
-                match try_at(mid, resolution) {
-                    Some(a) => {
-                        lo = mid;
-                        kept = a;
-                    }
-                    None => up = mid,
-                }
-            }
-        }
-        (lo, Some(kept))
+        (s, Some(kept))
     };
 
     let mut rotations = vec![0.0; charts.len()];
@@ -909,14 +1044,15 @@ pub fn pack_texels(
         rows_used = a.rows_used;
         let r = resolution as f64;
         for &i in &order {
-            let Placement { turns, at } = a.placements[i];
-            let (size, offset) = a.frames[i];
-            let pts = prepared[i].texel_points(s, offset);
+            let Placement { variant, turns, at } = a.placements[i];
+            let chosen = &variants[i][variant as usize];
+            let (size, offset) = a.frames[i][variant as usize];
+            let pts = chosen.texel_points(s, offset);
             for (p, q) in charts[i].iter_mut().zip(pts) {
                 let t = turn_point(q, size, turns);
                 *p = [(t[0] + at[0] as f64) / r, (t[1] + at[1] as f64) / r];
             }
-            let mut angle = prepared[i].angle + turns as f64 * FRAC_PI_2;
+            let mut angle = chosen.angle + turns as f64 * FRAC_PI_2;
             while angle > std::f64::consts::PI {
                 angle -= 2.0 * std::f64::consts::PI;
             }
@@ -1144,7 +1280,7 @@ mod tests {
         );
         assert!(check.is_ok(), "{check:?}");
         assert!(packing.rows_used <= packing.resolution);
-        assert!(packing.tries <= 1 + MAX_DESCENT + BISECTIONS);
+        assert!(packing.tries <= 2 * (1 + MAX_DESCENT + BISECTIONS));
         let scale = packing.resolution as f64 / packing.texels_per_unit;
         let mut area = 0.0;
         for ((before, t), after) in charts.iter().zip(&uv) {
@@ -1173,6 +1309,42 @@ mod tests {
         assert!((packing.utilization - expected).abs() <= 1e-9 * expected.max(1e-300));
         assert!(packing.utilization <= 1.0);
         (packing, uv)
+    }
+
+    /// A thin strip alone in the atlas packs along the diagonal: its longer side is 8 units, so
+    /// the minimum-area orientation allows at most 1024 / 8 = 128 texels per unit, and the
+    /// square one (8.5/√2 ≈ 6.01 units) up to ≈ 170; with the padding and the 0.9^(1/16)
+    /// resolution of the search, at least 160.
+    #[test]
+    fn a_thin_strip_packs_along_the_diagonal() {
+        let strip: Chart = (
+            vec![[0.0, 0.0], [8.0, 0.0], [8.0, 0.5], [0.0, 0.5]],
+            vec![[0, 1, 2], [0, 2, 3]],
+        );
+        let (packing, _) = pack_and_check(&[strip], &TexelOptions::default());
+        assert!(
+            packing.texels_per_unit > 160.0 && packing.texels_per_unit < 171.0,
+            "{packing:?}"
+        );
+        let turned = packing.rotations[0].rem_euclid(FRAC_PI_2);
+        assert!((turned - FRAC_PI_2 / 2.0).abs() < 0.05, "{packing:?}");
+        // With a second chart that fills a square, the strip still goes somewhere valid and
+        // the packing is no less dense than with the minimum-area orientations alone.
+        let square: Chart = (
+            vec![[0.0, 0.0], [3.0, 0.0], [3.0, 3.0], [0.0, 3.0]],
+            vec![[0, 1, 2], [0, 2, 3]],
+        );
+        let (two, _) = pack_and_check(
+            &[
+                square,
+                (
+                    vec![[0.0, 0.0], [8.0, 0.0], [8.0, 0.5], [0.0, 0.5]],
+                    vec![[0, 1, 2], [0, 2, 3]],
+                ),
+            ],
+            &TexelOptions::default(),
+        );
+        assert!(two.texels_per_unit >= 1024.0 / 8.0 * 0.99, "{two:?}");
     }
 
     #[test]
