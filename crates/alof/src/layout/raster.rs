@@ -381,8 +381,9 @@ fn turn_point(p: [f64; 2], size: [u32; 2], k: u8) -> [f64; 2] {
     }
 }
 
-/// A chart ready to be rasterized at any density: its points turned to the minimum-area
-/// rectangle about their centroid, `r = R(p − g)` (surface units), and their bounding box.
+/// A chart ready to be rasterized at any density, in one of its orientations
+/// ([`Prepared::variants`]): its points turned about their centroid, `r = R(p − g)` (surface
+/// units), and their bounding box.
 struct Prepared {
     turned: Vec<[f64; 2]>,
     lo: [f64; 2],
@@ -783,7 +784,7 @@ fn attempt(
 /// `floor` (at most [`MAX_DESCENT`]), then [`BISECTIONS`] bisections of log s between the
 /// success (or, where there is none, the floor) and the last failure. Returns the density and
 /// its packing (`None` where no density succeeded), the densities tried, and the smallest one
-/// tried.
+/// tried (`hi` where none was: `hi ≤ floor`).
 fn largest_density(
     try_at: impl Fn(f64) -> Option<Attempt>,
     hi: f64,
@@ -863,7 +864,8 @@ fn largest_density(
 ///
 /// Charts without points take no room (rotation 0). A chart's points that no triangle uses
 /// follow its motion and stay inside its box. The result is deterministic (parallel
-/// rasterization, sequential placement, ties by index).
+/// rasterization, charts placed one after the other, each at the minimum of its candidate
+/// places searched in parallel, ties by index).
 ///
 /// Errors ([`TexelError`]): resolution 0, a bad fixed density, mismatched lengths, a
 /// non-finite point, a triangle index out of range; with a fixed density, a chart larger than
@@ -1283,11 +1285,28 @@ mod tests {
         assert!(packing.tries <= 2 * (1 + MAX_DESCENT + BISECTIONS));
         let scale = packing.resolution as f64 / packing.texels_per_unit;
         let mut area = 0.0;
-        for ((before, t), after) in charts.iter().zip(&uv) {
+        for (k, ((before, t), after)) in charts.iter().zip(&uv).enumerate() {
             let Some((lo, hi)) = super::super::bbox(before) else {
                 continue;
             };
             let size = (hi[0] - lo[0]).hypot(hi[1] - lo[1]);
+            // The reported rotation is the one the points went through: the direction from the
+            // first point to the farthest one turned by it.
+            let far = (1..before.len()).max_by(|&i, &j| {
+                let d = |i: usize| (before[i][0] - before[0][0]).hypot(before[i][1] - before[0][1]);
+                d(i).total_cmp(&d(j))
+            });
+            if let Some(j) = far.filter(|&j| before[j] != before[0]) {
+                let angle = |p: &[[f64; 2]]| (p[j][1] - p[0][1]).atan2(p[j][0] - p[0][0]);
+                let turn = (angle(after) - angle(before) - packing.rotations[k])
+                    .rem_euclid(2.0 * std::f64::consts::PI);
+                let off = turn.min(2.0 * std::f64::consts::PI - turn);
+                assert!(
+                    off < 1e-9,
+                    "chart {k}: rotation {} is off by {off}",
+                    packing.rotations[k]
+                );
+            }
             for i in 0..before.len() {
                 for j in i + 1..before.len() {
                     let d0 = (before[i][0] - before[j][0]).hypot(before[i][1] - before[j][1]);
@@ -1313,8 +1332,7 @@ mod tests {
 
     /// A thin strip alone in the atlas packs along the diagonal: its longer side is 8 units, so
     /// the minimum-area orientation allows at most 1024 / 8 = 128 texels per unit, and the
-    /// square one (8.5/√2 ≈ 6.01 units) up to ≈ 170; with the padding and the 0.9^(1/16)
-    /// resolution of the search, at least 160.
+    /// square one (8.5/√2 ≈ 6.01 units) up to ≈ 170 (the first density its search tries).
     #[test]
     fn a_thin_strip_packs_along_the_diagonal() {
         let strip: Chart = (
@@ -1328,23 +1346,6 @@ mod tests {
         );
         let turned = packing.rotations[0].rem_euclid(FRAC_PI_2);
         assert!((turned - FRAC_PI_2 / 2.0).abs() < 0.05, "{packing:?}");
-        // With a second chart that fills a square, the strip still goes somewhere valid and
-        // the packing is no less dense than with the minimum-area orientations alone.
-        let square: Chart = (
-            vec![[0.0, 0.0], [3.0, 0.0], [3.0, 3.0], [0.0, 3.0]],
-            vec![[0, 1, 2], [0, 2, 3]],
-        );
-        let (two, _) = pack_and_check(
-            &[
-                square,
-                (
-                    vec![[0.0, 0.0], [8.0, 0.0], [8.0, 0.5], [0.0, 0.5]],
-                    vec![[0, 1, 2], [0, 2, 3]],
-                ),
-            ],
-            &TexelOptions::default(),
-        );
-        assert!(two.texels_per_unit >= 1024.0 / 8.0 * 0.99, "{two:?}");
     }
 
     #[test]

@@ -188,12 +188,19 @@ pub(crate) fn flatten_chart(
 }
 
 /// Refines a chart's map that [`flatten_chart`] made with the refinement off (the paper's map,
-/// aspect-corrected) as [`flatten_chart`] with `options` would have refined it, without
-/// solving the paper's method again: the map is scaled to the chart's unit size
-/// ([`unit_scale`], exact: a power of two), refined and scored ([`refine_and_score`]), scaled
-/// back, turned by [`fix_half_turn`] and checked to be finite. The paper map's figures
-/// (spectrum, `distortion_raw`) are kept; the refinement's time is added to the chart's.
-/// `options.raw` keeps the map as it is. For the atlas, whose stretch test is that paper map.
+/// aspect-corrected), without solving the paper's method again: the map is scaled to the
+/// chart's unit size ([`unit_scale`], exact: a power of two), refined and scored
+/// ([`refine_and_score`]) with `options`, scaled back, turned by [`fix_half_turn`] and checked
+/// to be finite. The paper map's figures (spectrum, `distortion_raw`) are kept; the
+/// refinement's time is added to the chart's. `options.raw` keeps the map as it is. For the
+/// atlas, whose stretch test is that paper map.
+///
+/// Two differences from [`flatten_chart`] with the refinement on: the multilevel eigen solve
+/// of the map given always solved its finest level (with the refinement off it does not skip
+/// it where the coarse map folds, so a chart the coarse level would have sent to the Tutte
+/// start is refined from its fine paper map when that map is fold-free, and its report says
+/// the fine level was solved); and the refinement starts from the map after its half turn,
+/// equal to the unturned start's result only up to rounding.
 pub(crate) fn refine_flat(
     mesh: &TriMesh,
     mut flat: FlatChart,

@@ -96,8 +96,9 @@ fn refinement_failed(report: &ChartReport) -> bool {
 /// Returns its charts.
 ///
 /// Keeps each chart's B when `keep_b`. `paper`: the component's paper map, made by
-/// [`flatten_chart`] with the same options but the refinement off; where the component is
-/// flattened whole (genus 0, open), it is refined ([`refine_flat`]) instead of solved again.
+/// [`flatten_chart`] with the same options but the refinement off (and without B: `keep_b`
+/// must be false with it); where the component is flattened whole (genus 0, open), it is
+/// refined ([`refine_flat`]) instead of solved again.
 ///
 /// # Errors
 /// As [`flatten_chart`]; a closed component that cannot be opened (a single vertex) is
@@ -108,6 +109,10 @@ pub(crate) fn flatten_component(
     keep_b: bool,
     paper: Option<FlatChart>,
 ) -> Result<Vec<Piece>, Error> {
+    debug_assert!(
+        paper.is_none() || !keep_b,
+        "a paper map given has no B to keep"
+    );
     let graph = EdgeGraph::new(mesh);
     let loop_sizes = graph.boundary_loop_sizes();
     // Closed: no loop, or only slits of dropped zero-area faces (at most 4 vertices each).
