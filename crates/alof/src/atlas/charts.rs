@@ -25,7 +25,7 @@
 
 use rayon::prelude::*;
 
-use super::merge::{MAX_MERGED_TRIANGLES, merge_pieces, part_of};
+use super::merge::{MAX_MERGED_TRIANGLES, PAPER_EXCESS_FACTOR, merge_pieces, part_of};
 use super::segment::{normal_agreement, split_by_normals};
 use crate::Error;
 use crate::cut::graph::{EdgeGraph, NONE};
@@ -264,11 +264,13 @@ impl Charter<'_> {
         };
         spent.add(&paper.timings);
         paper.timings = Timings::default();
-        // Whatever its paper map's stretch, flips and overlaps included: the refinement starts
-        // over from a Tutte map where it folds. A filter on the paper map's L² excess (at most
-        // 3× the bound's, until session 15) kept 21 unions of `42400-IDGH.stl` that the
-        // refinement brings within the bounds from being tried (43 merges without it, 22
-        // with it).
+        // Within reach of the refinement: L² excess at most PAPER_EXCESS_FACTOR times the
+        // bound's, flips and overlaps included (the refinement starts over from a Tutte map).
+        let excess = paper.report.distortion.l2 - 1.0;
+        let within = excess <= PAPER_EXCESS_FACTOR * (self.max_stretch - 1.0);
+        if !within {
+            return (None, spent);
+        }
         let Ok(mut flat) = self.flatten(&part, Timings::default(), Some(paper)) else {
             return (None, spent);
         };

@@ -10,6 +10,9 @@
 //! - has a boundary and no handle (a disk with holes), and its normals agree at least
 //!   [`super::charts::MIN_NORMAL_AGREEMENT`];
 //! - has at most [`MAX_MERGED_TRIANGLES`] triangles;
+//! - has a paper map (§3, aspect-corrected, not refined) whose L² excess, L² − 1, is at most
+//!   [`PAPER_EXCESS_FACTOR`] times the bound's (a cheap test before the refinement; flips and
+//!   overlaps are allowed, the refinement starts over from a Tutte map then);
 //! - and its final map (the seam policy's flattening with the refinement on, as every chart
 //!   gets) is one chart that passes both bounds, L² ≤ `max_stretch` and L∞ ≤
 //!   `max_stretch_inf`, with no flip, zero-area triangle or overlap.
@@ -32,6 +35,13 @@ use crate::pipeline::{Part, Piece, Timings};
 /// A union with more triangles is not tried (a part that large whose paper map fails is split
 /// without the refined test, `MAX_REFINED_TEST_TRIANGLES` in `atlas/charts.rs`).
 pub const MAX_MERGED_TRIANGLES: usize = 20_000;
+
+/// A union whose paper map's L² excess (L² − 1) is more than this many times the bound's (L²
+/// above 4 at the default 1.03; mostly folded maps, L² = ∞) is not refined to be tested. At 3
+/// (until session 15) it kept unions that the refinement brings within the bounds from being
+/// tried (`42400-IDGH.stl`: 45 charts and seams 452 at 3, 34 and 356 at 100); without it,
+/// `motorBike.obj.gz` took 31 s instead of 20 s (102 charts instead of 129).
+pub const PAPER_EXCESS_FACTOR: f64 = 100.0;
 
 /// Pairs tested at once (in parallel), on disjoint charts: a constant, not the thread count,
 /// so that the merges do not depend on the machine.

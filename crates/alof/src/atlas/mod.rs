@@ -16,7 +16,7 @@ mod merge;
 mod segment;
 
 pub use charts::{MAX_SPLIT_DEPTH, MIN_LINF_SPLIT_TRIANGLES, MIN_SPLIT_TRIANGLES};
-pub use merge::{MAX_ATTEMPTS_PER_CHART, MAX_MERGED_TRIANGLES, MERGE_BATCH};
+pub use merge::{MAX_ATTEMPTS_PER_CHART, MAX_MERGED_TRIANGLES, MERGE_BATCH, PAPER_EXCESS_FACTOR};
 pub use segment::{LLOYD_ITERATIONS, SMOOTHING_ROUNDS, split_by_normals};
 
 use std::time::{Duration, Instant};
