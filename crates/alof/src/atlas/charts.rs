@@ -162,8 +162,7 @@ impl Charter<'_> {
         // `spent` then).
         let paper = match flatten_chart(&part.mesh, self.test, false) {
             Ok(mut flat) => {
-                spent.add(&flat.timings);
-                flat.timings = Timings::default();
+                spent.add(&std::mem::take(&mut flat.timings));
                 if passes(&flat.report, self.max_stretch, f64::INFINITY) || !splittable {
                     let linf_splittable =
                         depth < MAX_SPLIT_DEPTH && n_t >= MIN_LINF_SPLIT_TRIANGLES;
@@ -262,8 +261,7 @@ impl Charter<'_> {
         let Ok(mut paper) = flatten_chart(&part.mesh, self.test, false) else {
             return (None, spent);
         };
-        spent.add(&paper.timings);
-        paper.timings = Timings::default();
+        spent.add(&std::mem::take(&mut paper.timings));
         // Within reach of the refinement: L² excess at most PAPER_EXCESS_FACTOR times the
         // bound's, flips and overlaps included (the refinement starts over from a Tutte map).
         let excess = paper.report.distortion.l2 - 1.0;

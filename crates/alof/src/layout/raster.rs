@@ -414,12 +414,16 @@ impl Prepared {
         let centred: Vec<[f64; 2]> = hull.iter().map(|p| [p[0] - g[0], p[1] - g[1]]).collect();
         let base = Prepared::turned(points, triangles, g, min_area_rotation(&centred));
         let square = Prepared::turned(points, triangles, g, min_square_rotation(&centred));
-        let side = |p: &Prepared| p.size[0].max(p.size[1]);
-        if side(&square) < side(&base) * (1.0 - SQUARE_GAIN) {
+        if square.longer_side() < base.longer_side() * (1.0 - SQUARE_GAIN) {
             vec![base, square]
         } else {
             vec![base]
         }
+    }
+
+    /// The longer side of the chart's bounding box in this orientation (surface units).
+    fn longer_side(&self) -> f64 {
+        self.size[0].max(self.size[1])
     }
 
     /// The chart turned by (c, s) = (cos α, sin α) about `g`.
@@ -932,7 +936,7 @@ pub fn pack_texels(
     let side = |i: usize| {
         variants[i]
             .iter()
-            .map(|p| p.size[0].max(p.size[1]))
+            .map(Prepared::longer_side)
             .fold(f64::INFINITY, f64::min)
     };
     let longest = order.iter().map(|&i| side(i)).fold(0.0, f64::max);
@@ -1001,7 +1005,7 @@ pub fn pack_texels(
         };
         let base_longest = order
             .iter()
-            .map(|&i| variants[i][0].size[0].max(variants[i][0].size[1]))
+            .map(|&i| variants[i][0].longer_side())
             .fold(0.0, f64::max);
         let search = |orientations: usize, hi: f64| {
             largest_density(|s| try_at(orientations, s, resolution), hi, 0.0)

@@ -120,6 +120,14 @@ fn unit_scale(positions: &[[f64; 3]]) -> f64 {
     if f.is_finite() && f > 0.0 { f } else { 1.0 }
 }
 
+/// `mesh` with its positions multiplied by `f` (the unit scale of [`unit_scale`]).
+fn scaled(mesh: &TriMesh, f: f64) -> TriMesh {
+    TriMesh {
+        positions: mesh.positions.iter().map(|p| p.map(|x| x * f)).collect(),
+        triangles: mesh.triangles.clone(),
+    }
+}
+
 /// Runs [`flatten_chart_core`] on the chart scaled to unit size, then scales the UVs and the
 /// dimensioned report figures back to the input's units. The local flattening, the eigen
 /// solve, the aspect correction and the refinement then see the same numbers whatever the
@@ -142,10 +150,7 @@ pub(crate) fn flatten_chart(
         fix_half_turn(&mut result.uv);
         return Ok(result);
     }
-    let unit = TriMesh {
-        positions: mesh.positions.iter().map(|p| p.map(|x| x * f)).collect(),
-        triangles: mesh.triangles.clone(),
-    };
+    let unit = scaled(mesh, f);
     let FlatChart {
         mut uv,
         mut report,
@@ -210,16 +215,13 @@ pub(crate) fn refine_flat(
         return Ok(flat);
     }
     let f = unit_scale(&mesh.positions);
-    let scaled;
+    let unit_mesh;
     let unit = if f == 1.0 {
         mesh
     } else {
-        scaled = TriMesh {
-            positions: mesh.positions.iter().map(|p| p.map(|x| x * f)).collect(),
-            triangles: mesh.triangles.clone(),
-        };
+        unit_mesh = scaled(mesh, f);
         flat.uv.iter_mut().for_each(|p| *p = [p[0] * f, p[1] * f]);
-        &scaled
+        &unit_mesh
     };
     let (refine, distortion, overlaps) =
         refine_and_score(unit, &flat.loops, &mut flat.uv, options, &mut flat.timings)?;
@@ -231,7 +233,7 @@ pub(crate) fn refine_flat(
     }
     check_finite(&flat.uv)?;
     fix_half_turn(&mut flat.uv);
-    flat.report.refine = Some(refine);
+    flat.report.refine = refine;
     flat.report.distortion = distortion;
     flat.report.overlaps = overlaps;
     Ok(flat)
@@ -402,16 +404,7 @@ fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result
     let s = Instant::now();
     let distortion_raw = distortion(&mesh.positions, &mesh.triangles, &raw_uv, &mesh.triangles);
     t.metrics += s.elapsed();
-    let (refine, dist, overlaps) = if options.raw {
-        let s = Instant::now();
-        let dist = distortion(&mesh.positions, &mesh.triangles, &uv, &mesh.triangles);
-        let overlaps = crate::metrics::overlaps(&uv, &mesh.triangles);
-        t.metrics += s.elapsed();
-        (None, dist, overlaps)
-    } else {
-        let (r, dist, overlaps) = refine_and_score(mesh, &loops, &mut uv, options, &mut t)?;
-        (Some(r), dist, overlaps)
-    };
+    let (refine, dist, overlaps) = refine_and_score(mesh, &loops, &mut uv, options, &mut t)?;
     let report = ChartReport {
         component: 0,
         cut: None,
@@ -452,28 +445,43 @@ fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result
     })
 }
 
-/// The refinement of a chart's map `uv` (in place; [`refine_chart`] with `options.refine`),
-/// then its distortion and overlaps; their times are added to `t` (refine, metrics).
+/// The refinement of a chart's map `uv` (in place; [`refine_chart`] with `options.refine`;
+/// none with `options.raw`), then its distortion and overlaps; their times are added to `t`
+/// (refine, metrics).
 fn refine_and_score(
     mesh: &TriMesh,
     loops: &[Vec<u32>],
     uv: &mut Vec<[f64; 2]>,
     options: &Options,
     t: &mut Timings,
-) -> Result<(RefineReport, Distortion, OverlapReport), Error> {
+) -> Result<(Option<RefineReport>, Distortion, OverlapReport), Error> {
     let s = Instant::now();
-    let refine = refine_chart(&mesh.positions, &mesh.triangles, loops, uv, &options.refine)?;
+    let refine = if options.raw {
+        None
+    } else {
+        Some(refine_chart(
+            &mesh.positions,
+            &mesh.triangles,
+            loops,
+            uv,
+            &options.refine,
+        )?)
+    };
     t.refine += s.elapsed();
     let s = Instant::now();
     // Where the refinement left the map as it was, its "before" figures are the final ones.
-    let unchanged = matches!(
-        refine.path,
-        RefinePath::Off | RefinePath::PaperKept | RefinePath::Failed | RefinePath::NearIsometric
-    );
-    let dist = if unchanged {
-        refine.before.clone()
-    } else {
-        distortion(&mesh.positions, &mesh.triangles, uv, &mesh.triangles)
+    let unchanged = refine.as_ref().filter(|r| {
+        matches!(
+            r.path,
+            RefinePath::Off
+                | RefinePath::PaperKept
+                | RefinePath::Failed
+                | RefinePath::NearIsometric
+        )
+    });
+    let dist = match unchanged {
+        Some(r) => r.before.clone(),
+        None => distortion(&mesh.positions, &mesh.triangles, uv, &mesh.triangles),
     };
     let overlaps = crate::metrics::overlaps(uv, &mesh.triangles);
     t.metrics += s.elapsed();
