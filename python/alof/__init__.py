@@ -311,12 +311,15 @@ def atlas(
     texels_per_unit: Optional[float] = None,
     max_stretch: float = 1.03,
     max_stretch_inf: float = 2.5,
+    packing_cuts: bool = True,
     name: str = "<arrays>",
 ) -> Map:
     """A packed texture atlas of any mesh (closed, with handles, non-manifold, several
     parts), as ``alof atlas`` makes it: charts split where the stretch would exceed
     ``max_stretch``, packed at one texel density with ``padding`` texels between charts at
-    ``resolution``² into [0, 1]². ``report["atlas"]`` gives the charts, seams and packing.
+    ``resolution``² into [0, 1]². ``packing_cuts=False`` keeps every chart whole (no cuts of
+    charts that fill their bounding box poorly: fewer charts and seams, a lower utilization).
+    ``report["atlas"]`` gives the charts, seams and packing.
     """
     return _map(
         _alof.atlas(
@@ -327,6 +330,7 @@ def atlas(
             texels_per_unit=None if texels_per_unit is None else float(texels_per_unit),
             max_stretch=float(max_stretch),
             max_stretch_inf=float(max_stretch_inf),
+            packing_cuts=bool(packing_cuts),
             name=name,
         )
     )

@@ -39,6 +39,7 @@ def atlas(
     texels_per_unit: Optional[float] = None,
     max_stretch: float,
     max_stretch_inf: float,
+    packing_cuts: bool = True,
     name: str,
 ) -> Dict[str, Any]: ...
 def metrics(

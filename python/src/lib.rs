@@ -403,7 +403,7 @@ fn flatten<'py>(
 /// `alof.atlas`: the packed atlas of `alof atlas`.
 #[pyfunction]
 #[pyo3(signature = (vertices, faces, *, resolution, padding, texels_per_unit=None,
-    max_stretch, max_stretch_inf, name))]
+    max_stretch, max_stretch_inf, packing_cuts=true, name))]
 #[allow(clippy::too_many_arguments)]
 fn atlas<'py>(
     py: Python<'py>,
@@ -414,6 +414,7 @@ fn atlas<'py>(
     texels_per_unit: Option<f64>,
     max_stretch: f64,
     max_stretch_inf: f64,
+    packing_cuts: bool,
     name: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let mesh = raw_mesh(&vertices, &faces)?;
@@ -433,6 +434,7 @@ fn atlas<'py>(
         texels_per_unit,
         max_stretch,
         max_stretch_inf,
+        no_packing_cuts: !packing_cuts,
         out: OutputArgs {
             json: None,
             png: None,

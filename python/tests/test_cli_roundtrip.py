@@ -72,6 +72,20 @@ def test_atlas_same_as_cli(meshes, cli, tmp_path, name):
     assert m.report["atlas"]["padding_conflicts"] == 0
 
 
+def test_atlas_without_packing_cuts_same_as_cli(meshes, cli, tmp_path):
+    path = meshes / "plane_holes.obj"
+    out, rep = tmp_path / "out.obj", tmp_path / "report.json"
+    r = run_cli(cli, "atlas", path, "--no-packing-cuts", "-o", out, "--json", rep, "-q")
+    assert r.returncode == 0, r.stderr
+    V, F = alof.read(path)
+    m = alof.atlas(V, F, packing_cuts=False, name=str(path))
+    assert_same_map(m, out, rep)
+    assert m.report["atlas"]["packing_cuts"] == 0
+    cut = alof.atlas(V, F, name=str(path))
+    assert cut.report["atlas"]["packing_cuts"] > 0
+    assert cut.report["atlas"]["utilization"] > m.report["atlas"]["utilization"]
+
+
 def test_pins_same_as_cli(meshes, cli, tmp_path):
     path = meshes / "face_holes.off"
     pins = {0: (0.1, 0.2), 100: (0.5, 0.5), 2000: (0.9, 0.7)}

@@ -366,12 +366,13 @@ fn run_alof(raw: &RawMesh, prepared: Option<&Prepared>, dir: &Path, row: &mut Ro
         }
     }
     notes.push(format!(
-        "{:.4} texels/unit, {} of {} rows used, {} splits, {} merges",
+        "{:.4} texels/unit, {} of {} rows used, {} splits, {} merges, {} packing cuts",
         atlas.packing.texels_per_unit,
         atlas.packing.rows_used,
         atlas.packing.resolution,
         atlas.splits,
-        atlas.merges
+        atlas.merges,
+        atlas.packing_cuts
     ));
     row.note = notes.join("; ");
 }

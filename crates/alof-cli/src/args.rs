@@ -229,6 +229,10 @@ pub struct AtlasArgs {
     /// of 4 triangles, never into a single-triangle chart.
     #[arg(long, default_value_t = 2.5, value_name = "S")]
     pub max_stretch_inf: f64,
+    /// Keep every chart whole: no cuts of charts that fill their bounding box poorly (fewer
+    /// charts and seams, a lower utilization; distortion is the same either way).
+    #[arg(long)]
+    pub no_packing_cuts: bool,
     /// The report and the pictures.
     #[command(flatten)]
     pub out: OutputArgs,

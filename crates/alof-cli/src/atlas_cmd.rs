@@ -61,6 +61,7 @@ pub fn options(args: &AtlasArgs) -> Result<AtlasOptions> {
     let mut options = AtlasOptions::default();
     options.max_stretch = args.max_stretch;
     options.max_stretch_inf = args.max_stretch_inf;
+    options.compact = !args.no_packing_cuts;
     options.packing.resolution = args.resolution;
     options.packing.padding = args.padding;
     options.packing.texels_per_unit = args.texels_per_unit;

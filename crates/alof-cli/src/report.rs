@@ -244,6 +244,8 @@ pub struct AtlasJson {
     splits: usize,
     /// Pairs of adjacent charts merged after the splits (their union within the bounds).
     merges: usize,
+    /// Pieces added by cutting charts that filled their bounding box poorly (UVs kept).
+    packing_cuts: usize,
     /// Total 3D length of the seams (input units).
     seam_length: f64,
     /// The L² and L∞ stretch bounds a part was split against.
@@ -278,6 +280,7 @@ impl AtlasJson {
         AtlasJson {
             splits: atlas.splits,
             merges: atlas.merges,
+            packing_cuts: atlas.packing_cuts,
             seam_length: atlas.seam_length,
             max_stretch: options.max_stretch,
             max_stretch_inf: options.max_stretch_inf,
@@ -296,13 +299,14 @@ impl AtlasJson {
     /// The summary's line.
     fn line(&self) -> String {
         format!(
-            "  atlas      {r}×{r} texels, padding {}, {:.4} texels per unit, {} rows used, utilization {:.3}; {}, {}, seams {:.4} long (3D); made in {:.0} ms (wall; the stage times below are summed over the charts, charted in parallel)\n",
+            "  atlas      {r}×{r} texels, padding {}, {:.4} texels per unit, {} rows used, utilization {:.3}; {}, {}, {}, seams {:.4} long (3D); made in {:.0} ms (wall; the stage times below are summed over the charts, charted in parallel)\n",
             self.padding,
             self.texels_per_unit,
             self.rows_used,
             self.utilization,
             plural(self.splits, "split"),
             plural(self.merges, "merge"),
+            plural(self.packing_cuts, "packing cut"),
             self.seam_length,
             self.wall_ms,
             r = self.resolution,

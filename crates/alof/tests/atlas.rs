@@ -251,8 +251,11 @@ fn every_shared_mesh_gets_a_valid_atlas_within_the_stretch_bound() {
 #[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
 fn merging_after_the_splits_leaves_fewer_charts_and_shorter_seams() {
     let raw = alof::io::read_path(&common::shared_meshes().join("42400-IDGH.stl")).unwrap();
-    let merged = atlas(&raw, &AtlasOptions::default()).unwrap();
-    let mut no_merge = AtlasOptions::default();
+    // The packing cuts off in both, so that the charts are those of the splits and merges.
+    let mut options = AtlasOptions::default();
+    options.compact = false;
+    let merged = atlas(&raw, &options).unwrap();
+    let mut no_merge = options.clone();
     no_merge.merge = false;
     let split = atlas(&raw, &no_merge).unwrap();
     let (m, s) = (merged.map.charts.len(), split.map.charts.len());
@@ -281,6 +284,56 @@ fn merging_after_the_splits_leaves_fewer_charts_and_shorter_seams() {
         merged.map.distortion.linf,
         split.map.distortion.linf
     );
+}
+
+/// The packing cuts (`atlas/compact.rs`) on `plane_holes.obj` (three airliner-shaped charts
+/// with wings, tails and rows of window holes): a far denser atlas than without them, the
+/// same stretch on every triangle (the pieces keep their UVs, and the whole map's figures are
+/// area-normalised), and still valid.
+#[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
+fn packing_cuts_pack_denser_at_the_same_stretch() {
+    let raw = alof::io::read_path(&common::shared_meshes().join("plane_holes.obj")).unwrap();
+    let cut = atlas(&raw, &AtlasOptions::default()).unwrap();
+    let mut whole = AtlasOptions::default();
+    whole.compact = false;
+    let whole = atlas(&raw, &whole).unwrap();
+    eprintln!(
+        "charts {} -> {}, utilization {:.3} -> {:.3}, seams {:.1} -> {:.1}",
+        whole.map.charts.len(),
+        cut.map.charts.len(),
+        whole.packing.utilization,
+        cut.packing.utilization,
+        whole.seam_length,
+        cut.seam_length
+    );
+    assert_eq!(whole.packing_cuts, 0);
+    assert_eq!(
+        cut.map.charts.len(),
+        whole.map.charts.len() + cut.packing_cuts
+    );
+    assert!(cut.packing_cuts >= 3, "{} packing cuts", cut.packing_cuts);
+    assert!(
+        cut.packing.utilization > whole.packing.utilization + 0.2,
+        "utilization {} against {}",
+        cut.packing.utilization,
+        whole.packing.utilization
+    );
+    assert!(cut.seam_length > whole.seam_length);
+    let (c, w) = (&cut.map.distortion, &whole.map.distortion);
+    assert!(
+        (c.l2 - w.l2).abs() <= 1e-9 * w.l2,
+        "L² {} against {}",
+        c.l2,
+        w.l2
+    );
+    assert!(
+        (c.linf - w.linf).abs() <= 1e-9 * w.linf,
+        "L∞ {} against {}",
+        c.linf,
+        w.linf
+    );
+    assert_valid("plane_holes.obj", cut);
 }
 
 #[test]

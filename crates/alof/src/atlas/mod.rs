@@ -12,10 +12,15 @@
 //! where a component must be opened), [`atlas`] makes as many as the stretch bound asks for.
 
 mod charts;
+mod compact;
 mod merge;
 mod segment;
 
 pub use charts::{MAX_SPLIT_DEPTH, MIN_LINF_SPLIT_TRIANGLES, MIN_SPLIT_TRIANGLES};
+pub use compact::{
+    CUTS_PER_DIRECTION, DIRECTIONS, GOOD_FILL, MAX_PIECES_PER_CHART, MIN_GAIN, MIN_PIECE_TRIANGLES,
+    SEAM_WEIGHT,
+};
 pub use merge::{MAX_ATTEMPTS_PER_CHART, MAX_MERGED_TRIANGLES, MERGE_BATCH, PAPER_EXCESS_FACTOR};
 pub use segment::{LLOYD_ITERATIONS, SMOOTHING_ROUNDS, split_by_normals};
 
@@ -55,6 +60,11 @@ pub struct AtlasOptions {
     /// Merge adjacent charts after the splits where their union passes the bounds
     /// (`atlas/merge.rs`; default true).
     pub merge: bool,
+    /// Cut charts that fill their bounding rectangle poorly into pieces that pack denser,
+    /// keeping their UVs (`atlas/compact.rs`; default true). A piece's report keeps its
+    /// chart's solve figures (eigenvalues, refinement) and has its own sizes, loops,
+    /// distortion and overlap check.
+    pub compact: bool,
 }
 
 impl Default for AtlasOptions {
@@ -69,6 +79,7 @@ impl Default for AtlasOptions {
             max_stretch_inf: 2.5,
             packing: TexelOptions::default(),
             merge: true,
+            compact: true,
         }
     }
 }
@@ -89,8 +100,11 @@ pub struct Atlas {
     /// two or more pieces; the seam policy's own seams are in the charts' reports).
     pub splits: usize,
     /// Pairs of adjacent charts merged after the splits, their union within the bounds
-    /// (`atlas/merge.rs`): charts = pieces of the splits − merges.
+    /// (`atlas/merge.rs`): charts = pieces of the splits − merges + packing cuts.
     pub merges: usize,
+    /// Pieces added by cutting charts that packed poorly along lines of their maps, their UVs
+    /// kept (`atlas/compact.rs`).
+    pub packing_cuts: usize,
     /// Total 3D length of the seams (input units): the edges of the cleaned mesh that are
     /// boundary edges of the output map but not of the cleaned mesh.
     pub seam_length: f64,
@@ -162,6 +176,17 @@ pub fn atlas_clean(cleaned: CleanMesh, options: &AtlasOptions) -> Result<Atlas, 
         }
     }
     let s = Instant::now();
+    let packing_cuts = if options.compact {
+        compact::compact_pieces(
+            &mut pieces,
+            &mut piece_component,
+            options.packing.resolution,
+            options.packing.padding,
+            [options.max_stretch, options.max_stretch_inf],
+        )
+    } else {
+        0
+    };
     let cleaned_vertices = cleaned.mesh.n_vertices();
     let (cleaned, triangle_has_uv) =
         assemble_charts(cleaned, &components, &mut pieces, &piece_component);
@@ -215,6 +240,7 @@ pub fn atlas_clean(cleaned: CleanMesh, options: &AtlasOptions) -> Result<Atlas, 
         padding_check,
         splits,
         merges,
+        packing_cuts,
         seam_length,
         elapsed: start.elapsed(),
     })
