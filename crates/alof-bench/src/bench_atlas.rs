@@ -366,7 +366,7 @@ fn run_alof(raw: &RawMesh, prepared: Option<&Prepared>, dir: &Path, row: &mut Ro
         }
     }
     notes.push(format!(
-        "{:.4} texels/unit, {} of {} rows used, {} splits, {} merges, {} packing cuts",
+        "{:.4} texels/unit, {} of {} rows used, {} splits, {} merges, {} pieces cut for packing",
         atlas.packing.texels_per_unit,
         atlas.packing.rows_used,
         atlas.packing.resolution,

@@ -299,14 +299,14 @@ impl AtlasJson {
     /// The summary's line.
     fn line(&self) -> String {
         format!(
-            "  atlas      {r}×{r} texels, padding {}, {:.4} texels per unit, {} rows used, utilization {:.3}; {}, {}, {}, seams {:.4} long (3D); made in {:.0} ms (wall; the stage times below are summed over the charts, charted in parallel)\n",
+            "  atlas      {r}×{r} texels, padding {}, {:.4} texels per unit, {} rows used, utilization {:.3}; {}, {}, {} cut for packing, seams {:.4} long (3D); made in {:.0} ms (wall; the stage times below are summed over the charts, charted in parallel)\n",
             self.padding,
             self.texels_per_unit,
             self.rows_used,
             self.utilization,
             plural(self.splits, "split"),
             plural(self.merges, "merge"),
-            plural(self.packing_cuts, "packing cut"),
+            plural(self.packing_cuts, "piece"),
             self.seam_length,
             self.wall_ms,
             r = self.resolution,

@@ -3,6 +3,7 @@
 mod pack;
 mod raster;
 pub use pack::pack;
+pub(crate) use pack::{convex_hull, min_area_rotation, min_square_rotation};
 pub use raster::{
     PaddingCheck, TexelError, TexelOptions, TexelPacking, check_texel_padding, pack_texels,
 };

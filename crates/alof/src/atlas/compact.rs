@@ -7,46 +7,49 @@
 //! only adds seams, so it is kept only where it pays for them.
 //!
 //! **Cost of the atlas** (the room the charts need, surface units²):
-//! C = max(Σ bᵢ / [`PACKING_EFFICIENCY`], S²), bᵢ the area of chart i's padded bounding box
-//! (w + g)(h + g) and S the longest of the charts' longer box sides, each the least over
-//! [`DIRECTIONS`] / 2 orientations kπ / [`DIRECTIONS`] (within a few percent of the
-//! minimum-area rectangle the packer turns a chart to); g = (2·padding + 1) / s₀ is the
-//! padding in surface units at the estimated density
-//! s₀ = resolution · √([`ESTIMATED_UTILIZATION`] / Σ chart areas) (texels per unit). The S²
-//! term is what a square atlas costs a few large charts: there only a cut that shortens the
-//! longest one pays.
+//! C = max(Σ bᵢ / [`PACKING_EFFICIENCY`], S²). bᵢ is the area of chart i's minimum-area
+//! rectangle (convex hull and rotating calipers, as the packer turns a chart) with each side
+//! grown by g; S is the longest of the charts' least longer sides (the shorter of the
+//! rectangle's longer side and the hull's smallest bounding square), grown by g. The S² term
+//! is what a square atlas costs a few large charts: there only a cut that shortens the longest
+//! one pays. g = (2·padding + 1) / s is the padding in surface units (on the safe side: the
+//! packer keeps `padding` texels between charts, and rasterizing adds up to a texel), at the
+//! fixed density s or else at the estimate s = resolution · √([`ESTIMATED_UTILIZATION`] / Σ
+//! chart areas) (texels per unit).
 //!
-//! **Candidate cuts of a chart.** For each of [`DIRECTIONS`] directions d and each of
-//! [`CUTS_PER_DIRECTION`] area quantiles t of the triangle centroids' projections on d, the
-//! triangles split by centroid · d < t. [`SEAM_SMOOTHING_ROUNDS`] in-place sweeps move a
-//! triangle across where its edges to the other side are longer than those to its own (a
-//! shorter seam; on fans of slivers, no comb). Each side falls into its edge-connected
-//! components, and a component under [`MIN_PIECE_TRIANGLES`] triangles or 2% of the chart's
-//! area joins the neighbour it shares the longest border with. The cut gains
-//! (C before − C after) / C before and scores gain − [`SEAM_WEIGHT`] · L / √A, L the 3D length
-//! of the edges between its pieces (input units) and A the area of all charts.
+//! **Candidate cuts of a set of triangles** (a chart, or a piece of one). For each of
+//! [`DIRECTIONS`] directions d and each of [`CUTS_PER_DIRECTION`] area quantiles t of the
+//! triangle centroids' projections on d, the triangles split by centroid · d < t.
+//! [`SEAM_SMOOTHING_ROUNDS`] in-place sweeps move a triangle across where its edges to the
+//! other side are longer than those to its own (a shorter seam; on fans of slivers, no comb).
+//! Each side falls into its edge-connected components, and a component under
+//! [`MIN_PIECE_TRIANGLES`] triangles or 2% of the set's area joins the neighbour it shares the
+//! longest border with. A piece's box is measured on its border vertices (the hull of a piece
+//! of a fold-free map). The cut gains (C before − C after) / C before and scores
+//! gain − [`SEAM_WEIGHT`] · L / √A, L the 3D length of the edges between its pieces (input
+//! units) and A the area of all charts.
 //!
 //! **Kept**, in rounds (at most [`MAX_ROUNDS`]): each round measures the whole atlas, then
-//! finds the best cut of every chart or piece still open, in parallel. The best-scoring cut
-//! with a gain of at least [`MIN_GAIN`] and a positive score whose pieces are manifold (one
-//! fan per vertex: no piece touches itself at a vertex) and, where the chart is within the
-//! stretch bounds, within them too (a piece's L² and L∞ are normalised by its own areas) is
-//! made, and its pieces stay open;
-//! a chart or piece without one closes. A chart or piece that fills at least [`GOOD_FILL`]
-//! of its unpadded box, has fewer than 2 × [`MIN_PIECE_TRIANGLES`] triangles, or could not
-//! gain [`MIN_GAIN`] even if its pieces filled their boxes, is not tried; no chart is cut
-//! into more than [`MAX_PIECES_PER_CHART`] pieces.
+//! finds the best cut of every set still open, in parallel. The best-scoring cut with a gain
+//! of at least [`MIN_GAIN`] and a positive score is made whose pieces are manifold (one fan
+//! per vertex: no piece touches itself at a vertex), fit the chart's budget of
+//! [`MAX_PIECES_PER_CHART`] pieces and, where the chart is within the stretch bounds, are
+//! within them too (a piece's L² and L∞ are normalised by its own areas); its pieces stay
+//! open. A set without such a cut closes. A set that fills at least [`GOOD_FILL`] of its
+//! unpadded rectangle, has fewer than 2 × [`MIN_PIECE_TRIANGLES`] triangles, or could not gain
+//! [`MIN_GAIN`] even if its pieces filled their boxes, is not tried.
 
 use rayon::prelude::*;
 
 use crate::cut::graph::{EdgeGraph, NONE};
+use crate::layout::{convex_hull, min_area_rotation, min_square_rotation};
 use crate::mesh::{Topology, TriMesh};
 use crate::metrics::{distortion, overlaps};
 use crate::pipeline::{Piece, Timings};
 
 use super::merge::part_of;
 
-/// Directions of the cut lines and of the box estimates (kπ / 16: 11.25° apart).
+/// Directions of the cut lines (kπ / 16: 11.25° apart).
 pub const DIRECTIONS: usize = 16;
 /// Cut positions tried per direction: the area quantiles j / 16 (j = 1..15) of the centroids.
 pub const CUTS_PER_DIRECTION: usize = 15;
@@ -70,16 +73,16 @@ pub const MAX_ROUNDS: usize = 4;
 /// The share of the atlas that packed boxes fill, for the cost of the module doc.
 pub const PACKING_EFFICIENCY: f64 = 0.85;
 
-/// Smallest share of a chart's area a piece may have (smaller components join a neighbour).
+/// Smallest share of the area of the set being cut a piece may have (smaller components join
+/// a neighbour).
 const MIN_PIECE_AREA: f64 = 0.02;
 
 /// A chart's triangles, their UV projections and edge neighbours, for the cut search.
 struct Shape<'a> {
     mesh: &'a TriMesh,
     uv: &'a [[f64; 2]],
-    triangles: &'a [[u32; 3]],
-    /// `neighbour[t][k]`: the triangle across edge k of t (NONE on the border) and that edge's
-    /// 3D length.
+    /// `neighbour[t]`: the triangles sharing an edge with t, each with that edge's 3D length,
+    /// in no particular order; NONE in the slots of t's border edges.
     neighbour: Vec<[(u32, f64); 3]>,
     /// UV area of each triangle (surface units²).
     area: Vec<f64>,
@@ -99,19 +102,44 @@ struct Measure {
 }
 
 impl Measure {
-    /// From the extents [lo[k], hi[k]] along each direction, each grown by `pad`.
-    fn of(lo: &[f64; DIRECTIONS], hi: &[f64; DIRECTIONS], pad: f64) -> Measure {
-        let half = DIRECTIONS / 2;
-        let mut m = Measure {
-            area: f64::INFINITY,
-            side: f64::INFINITY,
-        };
-        for k in 0..half {
-            let (a, b) = (hi[k] - lo[k] + pad, hi[k + half] - lo[k + half] + pad);
-            m.area = m.area.min(a * b);
-            m.side = m.side.min(a.max(b));
+    /// The box of `points` (UVs, surface units): their convex hull's minimum-area rectangle
+    /// (rotating calipers, as the packer turns a chart) with each side grown by `pad`, and the
+    /// shorter of its longer side and the side of the hull's smallest bounding square, grown
+    /// by `pad`. Fewer than 3 distinct or only collinear points: a segment's box.
+    fn of_points(points: &[[f64; 2]], pad: f64) -> Measure {
+        let hull = convex_hull(points);
+        if hull.len() < 3 {
+            let len = match (hull.first(), hull.last()) {
+                (Some(a), Some(b)) => (b[0] - a[0]).hypot(b[1] - a[1]),
+                _ => 0.0,
+            };
+            return Measure {
+                area: (len + pad) * pad,
+                side: len + pad,
+            };
         }
-        m
+        let n = hull.len() as f64;
+        let g = hull
+            .iter()
+            .fold([0.0; 2], |s, p| [s[0] + p[0] / n, s[1] + p[1] / n]);
+        let centred: Vec<[f64; 2]> = hull.iter().map(|p| [p[0] - g[0], p[1] - g[1]]).collect();
+        let sides = |(c, s): (f64, f64)| {
+            let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+            for p in &centred {
+                let q = [c * p[0] - s * p[1], s * p[0] + c * p[1]];
+                for k in 0..2 {
+                    lo[k] = lo[k].min(q[k]);
+                    hi[k] = hi[k].max(q[k]);
+                }
+            }
+            [hi[0] - lo[0], hi[1] - lo[1]]
+        };
+        let [w, h] = sides(min_area_rotation(&centred));
+        let [ws, hs] = sides(min_square_rotation(&centred));
+        Measure {
+            area: (w + pad) * (h + pad),
+            side: w.max(h).min(ws.max(hs)) + pad,
+        }
     }
 }
 
@@ -171,7 +199,6 @@ impl<'a> Shape<'a> {
         Shape {
             mesh,
             uv,
-            triangles: &mesh.triangles,
             neighbour,
             area,
             pad,
@@ -179,31 +206,21 @@ impl<'a> Shape<'a> {
         }
     }
 
-    /// The padded box of the triangles `set`: (least area, least longer side) over the
-    /// DIRECTIONS / 2 orientations.
+    /// The padded box of the triangles `set` ([`Measure::of_points`] of their vertices).
     fn measure(&self, set: &[u32]) -> Measure {
         self.measure_grown(set, self.pad)
     }
 
     /// [`Shape::measure`] with each side grown by `pad` instead of the padding.
     fn measure_grown(&self, set: &[u32], pad: f64) -> Measure {
-        let mut lo = [f64::INFINITY; DIRECTIONS];
-        let mut hi = [f64::NEG_INFINITY; DIRECTIONS];
-        let dirs: [[f64; 2]; DIRECTIONS] = std::array::from_fn(direction);
-        for &t in set {
-            for &v in &self.triangles[t as usize] {
-                let p = self.uv[v as usize];
-                for (k, d) in dirs.iter().enumerate() {
-                    let x = p[0] * d[0] + p[1] * d[1];
-                    lo[k] = lo[k].min(x);
-                    hi[k] = hi[k].max(x);
-                }
-            }
-        }
-        Measure::of(&lo, &hi, pad)
+        let points: Vec<[f64; 2]> = set
+            .iter()
+            .flat_map(|&t| self.mesh.triangles[t as usize].map(|v| self.uv[v as usize]))
+            .collect();
+        Measure::of_points(&points, pad)
     }
 
-    /// The unpadded fill of `set`: its area over its smallest box of the DIRECTIONS / 2.
+    /// The unpadded fill of `set`: its area over its minimum-area rectangle's.
     fn fill(&self, set: &[u32]) -> f64 {
         let area: f64 = set.iter().map(|&t| self.area[t as usize]).sum();
         area / self.measure_grown(set, 0.0).area.max(f64::MIN_POSITIVE)
@@ -355,11 +372,9 @@ fn cut_at(
     if pieces.len() < 2 {
         return None;
     }
-    // The seam, and each piece's extents over its border triangles (its box is that of
-    // its border: the hull of a piece is the hull of its border vertices).
-    let dirs: [[f64; 2]; DIRECTIONS] = std::array::from_fn(direction);
-    let mut lo = vec![[f64::INFINITY; DIRECTIONS]; pieces.len()];
-    let mut hi = vec![[f64::NEG_INFINITY; DIRECTIONS]; pieces.len()];
+    // The seam, and each piece's box from its border triangles: the hull of a piece of a
+    // fold-free map is the hull of its border vertices.
+    let mut border_points: Vec<Vec<[f64; 2]>> = vec![Vec::new(); pieces.len()];
     let mut seam = 0.0;
     for (i, &t) in set.iter().enumerate() {
         let mut border = false;
@@ -374,29 +389,28 @@ fn cut_at(
             }
         }
         if border {
-            let p = piece_of[i] as usize;
-            for &v in &shape.triangles[t as usize] {
-                let q = shape.uv[v as usize];
-                for (k, d) in dirs.iter().enumerate() {
-                    let x = q[0] * d[0] + q[1] * d[1];
-                    lo[p][k] = lo[p][k].min(x);
-                    hi[p][k] = hi[p][k].max(x);
-                }
-            }
+            let tri = shape.mesh.triangles[t as usize];
+            border_points[piece_of[i] as usize].extend(tri.map(|v| shape.uv[v as usize]));
         }
     }
     let mut after = Measure::default();
-    for (lo, hi) in lo.iter().zip(&hi) {
-        let m = Measure::of(lo, hi, shape.pad);
+    for points in &border_points {
+        let m = Measure::of_points(points, shape.pad);
         after.area += m.area;
         after.side = after.side.max(m.side);
     }
     Some((pieces, seam, after))
 }
 
-/// The best cut of `set` (module doc) with the rest of the atlas `context`, or `None` where none
-/// pays.
-fn best_cut(shape: &Shape, set: &[u32], local: &[u32], context: Context) -> Option<Cut> {
+/// The best cut of `set` (module doc) with the rest of the atlas `context` into at most
+/// `budget` + 1 pieces, or `None` where none pays.
+fn best_cut(
+    shape: &Shape,
+    set: &[u32],
+    local: &[u32],
+    context: Context,
+    budget: usize,
+) -> Option<Cut> {
     let whole = shape.measure(set);
     let before = atlas_cost(context.boxes + whole.area, context.side.max(whole.side));
     if !(before > 0.0 && before.is_finite() && context.scale > 0.0) {
@@ -415,7 +429,7 @@ fn best_cut(shape: &Shape, set: &[u32], local: &[u32], context: Context) -> Opti
             let centroid: Vec<f64> = set
                 .iter()
                 .map(|&t| {
-                    let p = shape.triangles[t as usize].map(|v| shape.uv[v as usize]);
+                    let p = shape.mesh.triangles[t as usize].map(|v| shape.uv[v as usize]);
                     ((p[0][0] + p[1][0] + p[2][0]) * d[0] + (p[0][1] + p[1][1] + p[2][1]) * d[1])
                         / 3.0
                 })
@@ -453,20 +467,21 @@ fn best_cut(shape: &Shape, set: &[u32], local: &[u32], context: Context) -> Opti
     // Best score first; ties keep the order of the search (direction, then position).
     cuts.sort_by(|a, b| b.score.total_cmp(&a.score));
     cuts.into_iter().find(|c| {
-        c.pieces.iter().all(|p| {
-            let part = part_of(shape.mesh, p);
-            Topology::build(&part.mesh).is_ok()
-                && shape.keep_within.is_none_or(|[l2, linf]| {
-                    let uv: Vec<[f64; 2]> = part
-                        .vertices
-                        .iter()
-                        .map(|&v| shape.uv[v as usize])
-                        .collect();
-                    let tris = &part.mesh.triangles;
-                    let d = distortion(&part.mesh.positions, tris, &uv, tris);
-                    d.l2 <= l2 && d.linf <= linf
-                })
-        })
+        c.pieces.len() <= budget + 1
+            && c.pieces.iter().all(|p| {
+                let part = part_of(shape.mesh, p);
+                Topology::build(&part.mesh).is_ok()
+                    && shape.keep_within.is_none_or(|[l2, linf]| {
+                        let uv: Vec<[f64; 2]> = part
+                            .vertices
+                            .iter()
+                            .map(|&v| shape.uv[v as usize])
+                            .collect();
+                        let tris = &part.mesh.triangles;
+                        let d = distortion(&part.mesh.positions, tris, &uv, tris);
+                        d.l2 <= l2 && d.linf <= linf
+                    })
+            })
     })
 }
 
@@ -513,7 +528,7 @@ fn cut_charts(pieces: &[Piece], pad: f64, bounds: [f64; 2]) -> Vec<Vec<Vec<u32>>
     let mut regions: Vec<Region> = shapes
         .par_iter()
         .enumerate()
-        .map(|(c, shape)| Region::new(c, shape, (0..shape.triangles.len() as u32).collect()))
+        .map(|(c, shape)| Region::new(c, shape, (0..shape.mesh.triangles.len() as u32).collect()))
         .collect();
     for _ in 0..MAX_ROUNDS {
         if !regions.iter().any(|r| r.open) {
@@ -542,7 +557,7 @@ fn cut_charts(pieces: &[Piece], pad: f64, bounds: [f64; 2]) -> Vec<Vec<Vec<u32>>
                     return None;
                 }
                 let shape = &shapes[r.chart];
-                let mut local = vec![u32::MAX; shape.triangles.len()];
+                let mut local = vec![u32::MAX; shape.mesh.triangles.len()];
                 for (k, &t) in r.triangles.iter().enumerate() {
                     local[t as usize] = k as u32;
                 }
@@ -551,7 +566,13 @@ fn cut_charts(pieces: &[Piece], pad: f64, bounds: [f64; 2]) -> Vec<Vec<Vec<u32>>
                     side: if i == first.1 { second } else { first.0 },
                     scale,
                 };
-                best_cut(shape, &r.triangles, &local, context)
+                best_cut(
+                    shape,
+                    &r.triangles,
+                    &local,
+                    context,
+                    MAX_PIECES_PER_CHART - count[r.chart],
+                )
             })
             .collect();
         let mut next = Vec::with_capacity(regions.len());
@@ -582,9 +603,11 @@ fn cut_charts(pieces: &[Piece], pad: f64, bounds: [f64; 2]) -> Vec<Vec<Vec<u32>>
     out
 }
 
-/// The sub-chart of `piece` made of its triangles `set`: the same UVs, its report's sizes,
-/// loops, distortion and overlaps those of the sub-chart, and the parent's timings (`first`)
-/// or none.
+/// The sub-chart of `piece` made of its triangles `set`: the same UVs (no longer centred at
+/// the origin; the packer places charts by their boxes), its report the chart's with the
+/// sizes, loops, 3D area, distortion and overlap check of the sub-chart (the solve figures
+/// and the component's cut report stay the chart's), and the chart's timings (`first`) or
+/// none, so that a sum over pieces counts them once.
 fn sub_piece(piece: &Piece, set: &[u32], first: bool) -> Piece {
     let part = part_of(&piece.mesh, set);
     let uv: Vec<[f64; 2]> = part
@@ -612,9 +635,6 @@ fn sub_piece(piece: &Piece, set: &[u32], first: bool) -> Piece {
         &part.mesh.triangles,
     );
     report.overlaps = overlaps(&uv, &part.mesh.triangles);
-    if !first {
-        report.cut = None;
-    }
     Piece {
         vertices: part
             .vertices
@@ -644,21 +664,24 @@ fn sub_piece(piece: &Piece, set: &[u32], first: bool) -> Piece {
 /// Cuts every chart of `pieces` that packs poorly (module doc) at `resolution` texels with
 /// `padding`; `component[i]` is piece i's component and follows the cuts. A chart within the
 /// stretch `bounds` (L², L∞) is only cut into pieces within them too (each piece's figures are
-/// normalised by its own areas, so a piece can stretch more than its chart). Returns the cuts
-/// made (pieces added).
+/// normalised by its own areas, so a piece can stretch more than its chart). `density`: the
+/// packing's texels per unit where it is fixed (else estimated, module doc). Returns the
+/// pieces added (one cut can add more than one).
 pub(super) fn compact_pieces(
     pieces: &mut Vec<Piece>,
     component: &mut Vec<usize>,
     resolution: u32,
     padding: u32,
+    density: Option<f64>,
     bounds: [f64; 2],
 ) -> usize {
     let total: f64 = pieces.iter().map(|p| p.flat.report.surface_area).sum();
     if total.is_nan() || total <= 0.0 {
         return 0;
     }
-    let density = resolution as f64 * (ESTIMATED_UTILIZATION / total).sqrt();
-    let pad = (2 * padding + 1) as f64 / density;
+    let density =
+        density.unwrap_or_else(|| resolution as f64 * (ESTIMATED_UTILIZATION / total).sqrt());
+    let pad = (2.0 * padding as f64 + 1.0) / density;
     let sets = cut_charts(pieces, pad, bounds);
     let before = pieces.len();
     let old = std::mem::take(pieces);
@@ -681,14 +704,21 @@ pub(super) fn compact_pieces(
 mod tests {
     use super::*;
     use crate::layout::{TexelOptions, pack_texels};
-    use crate::pipeline::{Options, flatten_chart};
+    use crate::pipeline::{FlatChart, Options, flatten_chart};
     use crate::shapes::grid;
 
-    /// A flat sheet made of the cells (i, j) of a 30 × 30 grid of unit cells that `keep` keeps,
-    /// flattened as the atlas flattens a chart, as one piece of component 0.
-    fn flat_piece(keep: impl Fn(usize, usize) -> bool) -> Piece {
+    /// The cells (i, j) of a 30 × 30 grid of unit cells that `keep` keeps, lifted to the
+    /// height `lift(x, y)`, flattened as the atlas flattens a chart: the grid (the chart's
+    /// "component") and the chart as a piece of it, numbered as the grid (not the identity).
+    fn piece_of_grid(
+        keep: impl Fn(usize, usize) -> bool,
+        lift: impl Fn(f64, f64) -> f64,
+    ) -> (TriMesh, Piece) {
         let n = 30;
-        let sheet = grid(n, n, n as f64, n as f64);
+        let mut sheet = grid(n, n, n as f64, n as f64);
+        for p in &mut sheet.positions {
+            p[2] = lift(p[0], p[1]);
+        }
         let kept: Vec<u32> = (0..sheet.n_triangles() as u32)
             .filter(|&t| {
                 let c = sheet.triangles[t as usize].map(|v| sheet.positions[v as usize]);
@@ -699,9 +729,20 @@ mod tests {
                 keep(x as usize, y as usize)
             })
             .collect();
-        let mesh = part_of(&sheet, &kept).mesh;
-        let flat = flatten_chart(&mesh, &Options::default(), false).unwrap();
-        Piece::whole(&mesh, flat)
+        let part = part_of(&sheet, &kept);
+        let flat = flatten_chart(&part.mesh, &Options::default(), false).unwrap();
+        let piece = Piece {
+            vertices: part.vertices,
+            triangles: part.triangles,
+            mesh: part.mesh,
+            flat,
+        };
+        (sheet, piece)
+    }
+
+    /// A flat sheet of the grid cells that `keep` keeps, as one piece.
+    fn flat_piece(keep: impl Fn(usize, usize) -> bool) -> (TriMesh, Piece) {
+        piece_of_grid(keep, |_, _| 0.0)
     }
 
     /// The utilization `pack_texels` reaches with the pieces at 1024 texels, padding 2.
@@ -713,52 +754,135 @@ mod tests {
             .utilization
     }
 
+    /// A plus sign of arms 6 cells wide: it fills 36% of its bounding square.
+    fn cross(i: usize, j: usize) -> bool {
+        let arm = |k: usize| (12..18).contains(&k);
+        arm(i) || arm(j)
+    }
+
     #[test]
     fn a_cross_is_cut_into_pieces_that_keep_their_uvs_and_pack_denser() {
-        // A plus sign of arms 6 cells wide: it fills 36% of its bounding square.
-        let arm = |k: usize| (12..18).contains(&k);
-        let piece = flat_piece(|i, j| arm(i) || arm(j));
-        let (whole_uv, whole_vertices) = (piece.flat.uv.clone(), piece.vertices.clone());
-        let n_triangles = piece.mesh.n_triangles();
+        let (sheet, piece) = flat_piece(cross);
         let before = utilization(std::slice::from_ref(&piece));
+        let (chart_uv, chart_vertices) = (piece.flat.uv.clone(), piece.vertices.clone());
+        let chart_area = piece.flat.report.surface_area;
+        let chart_triangles: Vec<u32> = piece.triangles.clone();
         let mut pieces = vec![piece];
         let mut component = vec![0];
-        let cuts = compact_pieces(&mut pieces, &mut component, 1024, 2, [1.03, 2.5]);
+        let added = compact_pieces(&mut pieces, &mut component, 1024, 2, None, [1.03, 2.5]);
         let after = utilization(&pieces);
         eprintln!(
             "{} pieces, utilization {before:.3} -> {after:.3}",
             pieces.len()
         );
-        assert_eq!(cuts + 1, pieces.len());
+        assert_eq!(added + 1, pieces.len());
         assert!(pieces.len() >= 3, "{} pieces", pieces.len());
         assert_eq!(component, vec![0; pieces.len()]);
         assert!(after > before + 0.1, "utilization {before} -> {after}");
-        // Every triangle in exactly one piece, each piece manifold, each UV the chart's own.
-        let mut seen = vec![0u32; n_triangles];
+        // Every triangle of the chart in exactly one piece, numbered as the component; each
+        // piece manifold; each vertex the component's, with the chart's UV.
+        let mut seen = vec![0u32; sheet.n_triangles()];
+        let mut area = 0.0;
         for p in &pieces {
             assert!(p.mesh.n_triangles() >= MIN_PIECE_TRIANGLES);
             assert!(Topology::build(&p.mesh).is_ok());
             assert_eq!(p.flat.report.n_triangles, p.mesh.n_triangles());
             assert_eq!(p.flat.report.distortion.flipped, 0);
             assert_eq!(p.flat.report.overlaps.overlapping_pairs, 0);
-            for &t in &p.triangles {
-                seen[t as usize] += 1;
+            area += p.flat.report.surface_area;
+            for (t, &ct) in p.triangles.iter().enumerate() {
+                seen[ct as usize] += 1;
+                let corners = p.mesh.triangles[t].map(|v| p.vertices[v as usize]);
+                assert_eq!(sheet.triangles[ct as usize], corners);
             }
             for (k, &v) in p.vertices.iter().enumerate() {
-                let w = whole_vertices.iter().position(|&x| x == v).unwrap();
-                assert_eq!(p.flat.uv[k], whole_uv[w]);
+                assert_eq!(p.mesh.positions[k], sheet.positions[v as usize]);
+                let w = chart_vertices.iter().position(|&x| x == v).unwrap();
+                assert_eq!(p.flat.uv[k], chart_uv[w]);
             }
         }
-        assert!(seen.iter().all(|&s| s == 1));
+        for (t, &s) in seen.iter().enumerate() {
+            let expected = u32::from(chart_triangles.contains(&(t as u32)));
+            assert_eq!(s, expected, "triangle {t}");
+        }
+        assert!((area - chart_area).abs() <= 1e-9 * chart_area);
+    }
+
+    #[test]
+    fn the_cuts_do_not_depend_on_the_threads() {
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let (_, piece) = flat_piece(cross);
+                let mut pieces = vec![piece];
+                let mut component = vec![0];
+                compact_pieces(&mut pieces, &mut component, 1024, 2, None, [1.03, 2.5]);
+                pieces.into_iter().map(|p| p.triangles).collect::<Vec<_>>()
+            })
+        };
+        let one = run(1);
+        assert!(one.len() >= 3);
+        assert_eq!(one, run(3));
+    }
+
+    #[test]
+    fn pieces_of_a_chart_within_the_bounds_stay_within_them() {
+        // A cross on a paraboloid (not developable): its map stretches; with the bounds at the chart's own L² and L∞,
+        // every piece (its figures normalised by its own areas) must keep them.
+        let (_, piece) = piece_of_grid(cross, |x, y| {
+            0.1 * ((x - 15.0).powi(2) + (y - 15.0).powi(2))
+        });
+        let d = piece.flat.report.distortion.clone();
+        assert!(d.linf > 1.05, "the lifted cross stretches: {d:?}");
+        let bounds = [d.l2, d.linf];
+        let cut = |bounds: [f64; 2]| {
+            let mut pieces = vec![Piece {
+                vertices: piece.vertices.clone(),
+                triangles: piece.triangles.clone(),
+                mesh: piece.mesh.clone(),
+                flat: FlatChart {
+                    uv: piece.flat.uv.clone(),
+                    report: piece.flat.report.clone(),
+                    timings: piece.flat.timings,
+                    b: None,
+                    loops: piece.flat.loops.clone(),
+                },
+            }];
+            let mut component = vec![0];
+            compact_pieces(&mut pieces, &mut component, 1024, 2, None, bounds);
+            pieces
+        };
+        // Without bounds the cross is cut, and some piece stretches more than the chart.
+        let free = cut([f64::INFINITY; 2]);
+        let worst = free
+            .iter()
+            .map(|p| p.flat.report.distortion.linf)
+            .fold(0.0, f64::max);
+        eprintln!(
+            "{} pieces free, worst L∞ {worst} against {}",
+            free.len(),
+            d.linf
+        );
+        assert!(free.len() >= 2);
+        for p in &cut(bounds) {
+            let e = &p.flat.report.distortion;
+            assert!(
+                e.l2 <= bounds[0] && e.linf <= bounds[1],
+                "{e:?} against {bounds:?}"
+            );
+        }
     }
 
     #[test]
     fn a_chart_that_fills_its_box_is_not_cut() {
-        let piece = flat_piece(|i, j| i < 20 && j < 30);
+        let (_, piece) = flat_piece(|i, j| i < 20 && j < 30);
         let mut pieces = vec![piece];
         let mut component = vec![0];
         assert_eq!(
-            compact_pieces(&mut pieces, &mut component, 1024, 2, [1.03, 2.5]),
+            compact_pieces(&mut pieces, &mut component, 1024, 2, None, [1.03, 2.5]),
             0
         );
         assert_eq!(pieces.len(), 1);

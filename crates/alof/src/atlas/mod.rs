@@ -6,7 +6,9 @@
 //! faces dropped: [`crate::mesh::clean`]) → components → per component: splits along creases
 //! while a part is closed, has handles, or its paper map stretches more than
 //! [`AtlasOptions::max_stretch`] (`atlas/charts.rs`) → each part flattened as `alof flatten` does
-//! (the seam policy of [`crate::parameterize`]) → charts scaled to surface units, packed, UVs in [0, 1]² → metrics.
+//! (the seam policy of [`crate::parameterize`]) → charts that fill their box poorly cut along
+//! lines of their maps (`atlas/compact.rs`) → charts in surface units packed, UVs in [0, 1]² →
+//! metrics.
 //!
 //! Where [`crate::parameterize`] makes one chart per component (the paper's job, seams only
 //! where a component must be opened), [`atlas`] makes as many as the stretch bound asks for.
@@ -182,6 +184,7 @@ pub fn atlas_clean(cleaned: CleanMesh, options: &AtlasOptions) -> Result<Atlas, 
             &mut piece_component,
             options.packing.resolution,
             options.packing.padding,
+            options.packing.texels_per_unit,
             [options.max_stretch, options.max_stretch_inf],
         )
     } else {

@@ -6,7 +6,7 @@ use super::bbox;
 /// Convex hull of `pts` (finite points), counter-clockwise, without repeated or collinear
 /// vertices: Andrew's monotone chain. Fewer than 3 vertices when the points are fewer than 3
 /// distinct ones or all collinear.
-pub(super) fn convex_hull(pts: &[[f64; 2]]) -> Vec<[f64; 2]> {
+pub(crate) fn convex_hull(pts: &[[f64; 2]]) -> Vec<[f64; 2]> {
     let mut p = pts.to_vec();
     p.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
     p.dedup();
@@ -40,7 +40,7 @@ pub(super) fn convex_hull(pts: &[[f64; 2]]) -> Vec<[f64; 2]> {
 /// extreme vertices advancing around the hull with the edge (O(vertices) in all). The
 /// identity is kept unless an edge direction gives an area smaller by a relative 1e-9
 /// (already aligned charts are only translated); ties go to the first edge.
-pub(super) fn min_area_rotation(hull: &[[f64; 2]]) -> (f64, f64) {
+pub(crate) fn min_area_rotation(hull: &[[f64; 2]]) -> (f64, f64) {
     let m = hull.len();
     let along = |p: [f64; 2], u: [f64; 2]| p[0] * u[0] + p[1] * u[1];
     let across = |p: [f64; 2], u: [f64; 2]| p[1] * u[0] - p[0] * u[1];
@@ -108,7 +108,7 @@ const SQUARE_REFINEMENTS: usize = 40;
 /// π/2 in α; it is sampled at [`SQUARE_SAMPLES`] angles and refined by golden section
 /// within a sample spacing of the best (a local minimum: the objective is piecewise smooth).
 /// Deterministic; ties go to the smaller angle.
-pub(super) fn min_square_rotation(hull: &[[f64; 2]]) -> (f64, f64) {
+pub(crate) fn min_square_rotation(hull: &[[f64; 2]]) -> (f64, f64) {
     let side = |a: f64| {
         let (c, s) = (a.cos(), a.sin());
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
