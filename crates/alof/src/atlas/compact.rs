@@ -42,6 +42,7 @@
 use rayon::prelude::*;
 
 use crate::cut::graph::{EdgeGraph, NONE};
+use crate::geom::{signed_area_uv, triangle_area_3d};
 use crate::layout::{convex_hull, min_area_rotation, min_square_rotation};
 use crate::mesh::{Topology, TriMesh};
 use crate::metrics::{distortion, overlaps};
@@ -191,10 +192,7 @@ impl<'a> Shape<'a> {
         let area = mesh
             .triangles
             .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|v| uv[v as usize]);
-                0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])).abs()
-            })
+            .map(|t| signed_area_uv(t.map(|v| uv[v as usize])).abs())
             .collect();
         Shape {
             mesh,
@@ -227,6 +225,12 @@ impl<'a> Shape<'a> {
     }
 }
 
+/// Whether triangle `t` (NONE: the missing side of a border edge) is in the set whose
+/// indices `local` holds (u32::MAX outside).
+fn in_set(local: &[u32], t: u32) -> bool {
+    t != NONE && local[t as usize] != u32::MAX
+}
+
 /// A cut of a set of triangles: its pieces and score.
 struct Cut {
     pieces: Vec<Vec<u32>>,
@@ -238,7 +242,7 @@ struct Cut {
 /// [`SEAM_SMOOTHING_ROUNDS`] sweeps move a triangle across where its edges to the other side
 /// are longer than those to its own, which shortens the seam.
 fn smooth(shape: &Shape, set: &[u32], local: &[u32], side: &mut [bool]) {
-    let inside = |t: u32| t != NONE && local[t as usize] != u32::MAX;
+    let inside = |t: u32| in_set(local, t);
     for _ in 0..SEAM_SMOOTHING_ROUNDS {
         for (i, &t) in set.iter().enumerate() {
             let (mut own, mut other) = (0.0, 0.0);
@@ -270,7 +274,7 @@ fn cut_at(
 ) -> Option<(Vec<Vec<u32>>, f64, Measure)> {
     let n = set.len();
     let mut side: Vec<bool> = centroid.iter().map(|&c| c >= threshold).collect();
-    let inside = |t: u32| t != NONE && local[t as usize] != u32::MAX;
+    let inside = |t: u32| in_set(local, t);
     smooth(shape, set, local, &mut side);
     // Edge-connected components of each side.
     let mut comp = vec![u32::MAX; n];
@@ -441,12 +445,13 @@ fn best_cut(
                 .collect();
             sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
             let area: f64 = sorted.iter().map(|s| s.1).sum();
-            let cuts_per = CUTS_PER_DIRECTION;
-            let mut thresholds = Vec::with_capacity(cuts_per);
+            let mut thresholds = Vec::with_capacity(CUTS_PER_DIRECTION);
             let (mut acc, mut j) = (0.0, 1);
             for &(c, a) in &sorted {
                 acc += a;
-                while j <= cuts_per && acc >= area * j as f64 / (cuts_per + 1) as f64 {
+                while j <= CUTS_PER_DIRECTION
+                    && acc >= area * j as f64 / (CUTS_PER_DIRECTION + 1) as f64
+                {
                     thresholds.push(c);
                     j += 1;
                 }
@@ -622,11 +627,8 @@ fn sub_piece(piece: &Piece, set: &[u32], first: bool) -> Piece {
     report.n_vertices = part.mesh.n_vertices();
     report.n_triangles = part.mesh.n_triangles();
     report.boundary_loops = loops.len();
-    report.surface_area = part
-        .mesh
-        .triangles
-        .iter()
-        .map(|t| crate::geom::triangle_area_3d(t.map(|v| part.mesh.positions[v as usize])))
+    report.surface_area = (0..part.mesh.n_triangles())
+        .map(|t| triangle_area_3d(part.mesh.corners(t)))
         .sum();
     report.distortion = distortion(
         &part.mesh.positions,
