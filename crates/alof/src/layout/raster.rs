@@ -7,9 +7,10 @@
 //! [i, i + 1] × [j, j + 1]; the output UVs are texel coordinates / resolution, in [0, 1]².
 //!
 //! - [`pack_texels`] rasterizes each chart conservatively (every texel a triangle meets),
-//!   tries it in 4 or 8 orientations and drops it into the lowest free place of the grid (holes
-//!   included), its raw footprint kept off the padded footprints of the charts already placed;
-//!   without a fixed density, it searches the largest one at which everything fits.
+//!   tries it in 4 or 8 orientations and drops it into the free place of the grid (holes
+//!   included) with the lowest top and the fewest empty texels trapped under it, its raw
+//!   footprint kept off the padded footprints of the charts already placed; without a fixed
+//!   density, it searches the largest one at which everything fits.
 //! - [`check_texel_padding`] checks a packed atlas independently of the packer.
 
 use super::pack::{convex_hull, min_area_rotation, min_square_rotation};
@@ -96,8 +97,7 @@ pub struct TexelPacking {
     /// Angle each chart was turned by, radians in (−π, π] (0 for charts without points).
     pub rotations: Vec<f64>,
     /// Densities tried (each a full packing attempt): at most 1 + 40 (descent) + 4
-    /// (bisection) = 45 per set of orientations with an automatic density (twice that where a
-    /// chart has a square orientation), 1 or 2 with a fixed one.
+    /// (bisection) = 45 with an automatic density, 1 with a fixed one.
     pub tries: u32,
 }
 
@@ -509,16 +509,27 @@ fn rasterize(points: &[[f64; 2]], triangles: &[[u32; 3]], size: [u32; 2]) -> Bit
         .expect("more than one chunk")
 }
 
+/// Gap lengths 2⁰ … 2¹¹ of which [`Atlas`] keeps each column's lowest.
+const GAP_LEVELS: usize = 12;
+
 /// The grid being filled: column-major bits of the *padded* (dilated) footprints placed so
-/// far, `words` u64 per column, each column's floor (its lowest empty row) and top (its
-/// highest occupied row + 1, 0 when empty).
+/// far, `words` u64 per column; per column, its floors (`floors[x][k]`: the lowest row at
+/// which a run of at least 2ᵏ empty rows starts, `height` if none; k = 0 gives the lowest
+/// empty row) and its top (its highest occupied row + 1, 0 when empty).
 struct Atlas {
     width: u32,
     height: u32,
     words: usize,
     cols: Vec<u64>,
-    floor: Vec<u32>,
+    floors: Vec<[u32; GAP_LEVELS]>,
     top: Vec<u32>,
+}
+
+/// The level of [`Atlas::floors`] that bounds where a run of `len` ≥ 1 rows can go: the
+/// largest k with 2ᵏ ≤ len.
+#[inline]
+fn gap_level(len: u32) -> usize {
+    (31 - len.leading_zeros() as usize).min(GAP_LEVELS - 1)
 }
 
 impl Atlas {
@@ -529,7 +540,7 @@ impl Atlas {
             height,
             words,
             cols: vec![0; words * width as usize],
-            floor: vec![0; width as usize],
+            floors: vec![[0; GAP_LEVELS]; width as usize],
             top: vec![0; width as usize],
         }
     }
@@ -573,51 +584,84 @@ impl Atlas {
         }
     }
 
-    /// The lowest y ≤ `max_y` at which `fp`, its left column at x, meets no occupied texel,
-    /// if any. It lies between y₀ = max over columns c of (floor − a_c) and
-    /// y₁ = max (top − a_c), a_c the bottom of column c's first run: below y₀ a first run
-    /// meets the solid floor, at y₁ every run is above everything. From y₀, a fixed point: a
-    /// run [a, b] of column c meeting occupied rows, the highest at h, forbids every
-    /// y ∈ [y, h − a], so y jumps to h − a + 1 (y₁ at most); the columns are visited
-    /// cyclically from the last one that collided, until all pass at the same y.
-    fn lowest_fit(&self, fp: &Footprint, x: u32, max_y: u32) -> Option<u32> {
+    /// The range [y₀, y₁] in which the lowest free y of `fp`, its left column at x, lies
+    /// ([`Atlas::lowest_fit`]): y₀ = max over columns c of (floor − a_c) and
+    /// y₁ = max (top − a_c), a_c the bottom of column c's first run. Below y₀ a first run
+    /// meets the solid floor; at y₁ every run is above everything.
+    fn fit_range(&self, fp: &Footprint, x: u32) -> [u32; 2] {
+        self.fit_range_sampled(fp, x, 1)
+    }
+
+    /// [`Atlas::fit_range`] over every `stride`-th column of `fp` only: its y₀ is a lower
+    /// bound of the lowest free y.
+    fn fit_range_sampled(&self, fp: &Footprint, x: u32, stride: u32) -> [u32; 2] {
         let (mut y, mut above) = (0u32, 0u32);
-        for c in 0..fp.width {
+        for c in (0..fp.width).step_by(stride as usize) {
             if let Some(run) = fp.column(c).first() {
                 let xc = (x + c) as usize;
-                y = y.max(self.floor[xc].saturating_sub(run[0]));
-                if y > max_y {
-                    return None;
-                }
+                let floor = self.floors[xc][gap_level(run[1] - run[0] + 1)];
+                y = y.max(floor.saturating_sub(run[0]));
                 above = above.max(self.top[xc].saturating_sub(run[0]));
             }
         }
+        [y, above.max(y)]
+    }
+
+    /// The lowest y ≤ `max_y` at which `fp`, its left column at x, meets no occupied texel,
+    /// if any, `range` its [`Atlas::fit_range`]. From y₀, a fixed point: a run [a, b] of
+    /// column c meeting occupied rows, the highest at h, forbids every y ∈ [y, h − a], so y
+    /// jumps to h − a + 1 (y₁ at most); the columns are visited cyclically from the last one
+    /// that collided, until all pass at the same y.
+    fn lowest_fit(&self, fp: &Footprint, x: u32, range: [u32; 2], max_y: u32) -> Option<u32> {
+        let [mut y, above] = range;
         let (mut c, mut clean) = (0u32, 0u32);
         while clean < fp.width && y < above {
             if y > max_y {
                 return None;
             }
-            let hit = fp.column(c).iter().find_map(|r| {
-                self.highest(x + c, r[0] + y, r[1] + y)
-                    .map(|h| h - r[0] + 1)
-            });
-            match hit {
-                Some(next) => {
-                    y = next;
-                    clean = 0;
-                }
-                None => {
-                    clean += 1;
-                    c = (c + 1) % fp.width;
+            // The lowest y' ≥ y at which every run of column c is free.
+            let runs = fp.column(c);
+            let start = y;
+            let mut i = 0;
+            let mut passed = 0;
+            while passed < runs.len() && y <= max_y {
+                let r = runs[i];
+                match self.highest(x + c, r[0] + y, r[1] + y) {
+                    Some(h) => {
+                        y = h - r[0] + 1;
+                        passed = 0;
+                    }
+                    None => {
+                        passed += 1;
+                        i = (i + 1) % runs.len();
+                    }
                 }
             }
+            clean = if y == start { clean + 1 } else { 1 };
+            c = (c + 1) % fp.width;
         }
         (y <= max_y).then_some(y)
     }
 
+    /// The empty texels that `fp` placed at (x, y) would trap: in each of its columns, those
+    /// between the bottom of its first run and the highest occupied texel below it (or the
+    /// atlas's bottom row).
+    fn trapped(&self, fp: &Footprint, x: u32, y: u32) -> u64 {
+        (0..fp.width)
+            .filter_map(|c| {
+                let a = fp.column(c).first()?[0] + y;
+                let below = match a {
+                    0 => 0,
+                    _ => self.highest(x + c, 0, a - 1).map_or(0, |h| h + 1),
+                };
+                Some((a - below) as u64)
+            })
+            .sum()
+    }
+
     /// Occupies the footprint `fp` placed at (x, y), dilated by `padding` (Chebyshev: each
     /// run grown by `padding` rows and copied to the `padding` columns on either side), and
-    /// updates the floors.
+    /// updates the floors and tops.
     fn place(&mut self, fp: &Footprint, x: u32, y: u32, padding: u32) {
         for c in 0..fp.width {
             let xc = x + c;
@@ -633,23 +677,55 @@ impl Atlas {
         }
         let end = (x + fp.width).saturating_add(padding).min(self.width);
         for xx in x.saturating_sub(padding)..end {
-            let mut f = self.floor[xx as usize];
             let col = self.column(xx);
-            while f < self.height {
-                let ones = (col[f as usize / 64] >> (f % 64)).trailing_ones();
-                if ones == 0 {
-                    break;
-                }
-                f = (f + ones).min(self.height);
-            }
+            let floors = column_floors(col, self.height);
             let top = (0..self.words)
                 .rev()
                 .find(|&w| col[w] != 0)
                 .map_or(0, |w| w as u32 * 64 + 64 - col[w].leading_zeros());
-            self.floor[xx as usize] = f;
+            self.floors[xx as usize] = floors;
             self.top[xx as usize] = top;
         }
     }
+}
+
+/// A column's [`Atlas::floors`]: for each k, the lowest row at which 2ᵏ or more empty rows
+/// start (`height` if none), from one scan of its runs of empty rows.
+fn column_floors(col: &[u64], height: u32) -> [u32; GAP_LEVELS] {
+    let mut floors = [height; GAP_LEVELS];
+    // The first row ≥ r whose bit is `bit` (height if none).
+    let next = |mut r: u32, bit: bool| {
+        while r < height {
+            let w = col[r as usize / 64] >> (r % 64);
+            let run = if bit {
+                w.trailing_zeros()
+            } else {
+                w.trailing_ones()
+            };
+            if run == 0 {
+                return r;
+            }
+            // Runs to the word's end continue in the next word (and stop at its high bits).
+            r += run.min(64 - r % 64);
+        }
+        height
+    };
+    let (mut r, mut set) = (0u32, 0usize);
+    while set < GAP_LEVELS {
+        let start = next(r, false);
+        if start >= height {
+            break;
+        }
+        let end = next(start, true).min(height);
+        // The first run of at least 2ᵏ empty rows for every k up to this run's level.
+        let level = gap_level(end - start);
+        for floor in floors.iter_mut().take(level + 1).skip(set) {
+            *floor = start;
+        }
+        set = set.max(level + 1);
+        r = end;
+    }
+    floors
 }
 
 /// Where a chart went: `turns` quarter turns of its base frame, box lower-left at texel `at`.
@@ -672,51 +748,102 @@ struct Attempt {
 /// Candidate columns per task of [`best_place`].
 const PLACE_CHUNK: usize = 16;
 
+/// Weight of the trapped texels ([`Atlas::trapped`]) in a placement's score, per row of the
+/// chart's width: score = top + w · trapped / width, in rows. Measured on the charts
+/// `alof atlas` makes of 13 shared meshes (1024 texels, padding 2, 6 bisections): w = 0 (the
+/// lowest top alone) gave a mean utilization of 0.667; w = 0.5, 1, 1.5, 2, 3 gave 0.677,
+/// 0.681, 0.682, 0.681, 0.672.
+const TRAPPED_WEIGHT: f64 = 1.5;
+
+/// Candidates per parallel block of [`best_place`]: the blocks are visited in the order of
+/// their lower bounds, and the search stops at the first block whose bound exceeds the best
+/// score found.
+const PLACE_BLOCK: usize = 256;
+
+/// Columns of a footprint (at most) over which [`best_place`] bounds a candidate's lowest
+/// free y from below before it sorts the candidates.
+const BOUND_COLUMNS: u32 = 16;
+
 /// The best place of a chart, `fps` its footprints (4 quarter turns per orientation, in the
 /// order of [`Prepared::variants`]; `None` for an orientation too large for the grid):
-/// (top, k, x, y), k the footprint's index, with the lowest top, then the smallest k (the
-/// first orientation, the fewest turns), then the smallest x, over every footprint and every
-/// column x at its lowest free y ([`Atlas::lowest_fit`]); `None` where it fits nowhere. The
-/// columns are tried in parallel: a shared bound, the lowest top found so far, prunes a
-/// candidate only where its top would be higher (ties are kept), so the minimum, and the
-/// layout, do not depend on the threads.
+/// (score, k, x, y), k the footprint's index, over every footprint and every column x at its
+/// lowest free y ([`Atlas::lowest_fit`]), with the lowest score
+/// top + [`TRAPPED_WEIGHT`] · trapped / width (rows; trapped: the empty texels left under
+/// the chart, [`Atlas::trapped`]), then the smallest k (the first orientation, the fewest
+/// turns), then the smallest x; `None` where it fits nowhere.
+///
+/// Branch and bound: every candidate's score is at least y₀ + height
+/// ([`Atlas::fit_range`]); the candidates are visited by increasing bound, in parallel
+/// blocks sharing the best score found so far, and one is skipped only where its bound
+/// exceeds that score (ties are kept), so the minimum, and the layout, do not depend on the
+/// threads.
 fn best_place(atlas: &Atlas, fps: &[Option<Footprint>]) -> Option<(u32, u8, u32, u32)> {
     use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
     let (width, height) = (atlas.width, atlas.height);
-    let candidates: Vec<(u8, u32)> = fps
+    let pairs: Vec<(u8, u32)> = fps
         .iter()
         .enumerate()
         .filter_map(|(k, fp)| fp.as_ref().map(|fp| (k, fp)))
         .filter(|(_, fp)| fp.width <= width && fp.height <= height)
         .flat_map(|(k, fp)| (0..=width - fp.width).map(move |x| (k as u8, x)))
         .collect();
-    let bound = AtomicU32::new(u32::MAX);
-    candidates
+    let footprint = |k: u8| fps[k as usize].as_ref().expect("a candidate's footprint");
+    // (lower bound, k, x), by increasing bound.
+    let mut candidates: Vec<(u32, u8, u32)> = pairs
         .par_iter()
         .with_min_len(PLACE_CHUNK)
         .filter_map(|&(k, x)| {
-            let fp = fps[k as usize].as_ref().expect("a candidate's footprint");
-            let top = bound.load(Relaxed);
-            if top < fp.height {
-                return None;
-            }
-            let max_y = (height - fp.height).min(top - fp.height);
-            let y = atlas.lowest_fit(fp, x, max_y)?;
-            bound.fetch_min(y + fp.height, Relaxed);
-            Some((y + fp.height, k, x, y))
+            let fp = footprint(k);
+            let stride = fp.width.div_ceil(BOUND_COLUMNS);
+            let y0 = atlas.fit_range_sampled(fp, x, stride)[0];
+            (y0 <= height - fp.height).then_some((y0 + fp.height, k, x))
         })
-        .min()
+        .collect();
+    candidates.par_sort_unstable();
+    let bound = AtomicU32::new(u32::MAX);
+    let mut best: Option<(u32, u8, u32, u32)> = None;
+    for block in candidates.chunks(PLACE_BLOCK) {
+        if block[0].0 > bound.load(Relaxed) {
+            break;
+        }
+        let found = block
+            .par_iter()
+            .with_min_len(PLACE_CHUNK)
+            .filter_map(|&(lower, k, x)| {
+                let fp = footprint(k);
+                let top = bound.load(Relaxed);
+                if lower > top {
+                    return None;
+                }
+                let range = atlas.fit_range(fp, x);
+                if range[0] + fp.height > top {
+                    return None;
+                }
+                let max_y = (height - fp.height).min(top - fp.height);
+                let y = atlas.lowest_fit(fp, x, range, max_y)?;
+                let trapped = atlas.trapped(fp, x, y) as f64;
+                let score =
+                    y + fp.height + (TRAPPED_WEIGHT * trapped / fp.width as f64).round() as u32;
+                bound.fetch_min(score, Relaxed);
+                Some((score, k, x, y))
+            })
+            .min();
+        best = match (best, found) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        };
+    }
+    best
 }
 
-/// Packs the charts `order` (indices into `variants`, each chart's orientations, of which the
-/// first `orientations` are tried) at density `s` into a grid `width` wide and `height` high; `None` as soon as one does not fit. Each
+/// Packs the charts `order` (indices into `variants`, each chart's orientations) at density
+/// `s` into a grid `width` wide and `height` high; `None` as soon as one does not fit. Each
 /// chart, in each orientation and quarter turn whose box fits the grid and at every x, goes to
-/// its lowest free y ([`Atlas::lowest_fit`]); the placement with the lowest top, then the first
-/// orientation and the fewest turns, then the smallest x wins ([`best_place`]).
-#[allow(clippy::too_many_arguments)]
+/// its lowest free y ([`Atlas::lowest_fit`]); the placement with the lowest score (its top
+/// and the texels it traps), then the first orientation and the fewest turns, then the
+/// smallest x wins ([`best_place`]).
 fn attempt(
     variants: &[Vec<Prepared>],
-    orientations: usize,
     triangles: &[Vec<[u32; 3]>],
     order: &[usize],
     s: f64,
@@ -726,7 +853,7 @@ fn attempt(
 ) -> Option<Attempt> {
     let frames: Vec<Vec<([u32; 2], [f64; 2])>> = variants
         .iter()
-        .map(|v| v.iter().take(orientations).map(|p| p.frame(s)).collect())
+        .map(|v| v.iter().map(|p| p.frame(s)).collect())
         .collect();
     let fits = |f: &([u32; 2], [f64; 2])| f.0[0].max(f.0[1]) <= width.min(height);
     if order.iter().any(|&i| !frames[i].iter().any(fits)) {
@@ -847,24 +974,25 @@ fn largest_density(
 ///    longer side by more than 0.1%, also to its smallest bounding square (sampled rotations
 ///    refined by golden section: an elongated chart near the diagonal, up to √2 shorter); each
 ///    box is tried in 4 exact quarter turns (x, y) ↦ (h − y, x), whose footprints are the
-///    turned bitmaps.
+///    turned bitmaps. All orientations are tried in one search (two searches, the
+///    minimum-area orientations alone and then all, took twice the time for a mean
+///    utilization 0.002 higher).
 /// 3. **Placement.** Charts by decreasing area (ties by index). Each is tried in every
-///    orientation at every column x (in parallel), at the lowest y where its raw footprint
-///    meets none of the placed footprints dilated by `padding` (Chebyshev): holes under
-///    overhangs and concavities are used. The lowest top wins, then the first orientation and
-///    the fewest turns, then the smallest x. Two charts' texels are then more than `padding`
-///    apart in Chebyshev distance. Boxes lie inside the grid (no margin to the border).
-/// 4. **Density.** With `texels_per_unit: Some(s)`, s is used as given (with the
-///    minimum-area orientations, or, where they do not fit, with the square ones too). With
-///    `None`, first with the minimum-area orientations alone: the upper bound is
-///    `min(resolution / sqrt(Σ areas), (resolution − 10⁻³) / longest side)` (utilization 1;
-///    every box fits); from it, steps by a factor 0.9 down until a packing succeeds (≤ 40),
-///    then 4 bisections of log s between the last failure and the success. Then, where a chart
-///    has a square orientation, with all orientations, from their own upper bound (the longest
-///    side in each chart's most compact orientation) down to the density found, and 4
-///    bisections: the greedy placement can do worse with more choices, so the denser packing
-///    is kept (the first on a tie). At most 2 × 45 tries, each stopping at the first chart
-///    that does not fit.
+///    orientation and quarter turn at every column x, at the lowest y where its raw
+///    footprint meets none of the placed footprints dilated by `padding` (Chebyshev): holes
+///    under overhangs and concavities are used. The lowest score wins: the chart's top plus
+///    1.5 × the empty texels it traps under itself per column of its width (rows), then the
+///    first orientation and the fewest turns, then the smallest x. Against the lowest top
+///    alone, the trapped texels raised the mean utilization on the shared meshes' charts from
+///    0.667 to 0.681. The search is a branch and bound (`best_place`) whose result is that of
+///    the exhaustive one. Two charts' texels are then more than `padding` apart in Chebyshev
+///    distance. Boxes lie inside the grid (no margin to the border).
+/// 4. **Density.** With `texels_per_unit: Some(s)`, s is used as given. With `None`: the
+///    upper bound is `min(resolution / sqrt(Σ areas), (resolution − 10⁻³) / longest side)`
+///    (utilization 1; every chart fits in its most compact orientation); from it, steps by a
+///    factor 0.9 down until a packing succeeds (≤ 40), then 4 bisections of log s between the
+///    last failure and the success. At most 45 tries, each stopping at the first chart that
+///    does not fit.
 ///
 /// Charts without points take no room (rotation 0). A chart's points that no triangle uses
 /// follow its motion and stay inside its box. The result is deterministic (parallel
@@ -940,21 +1068,8 @@ pub fn pack_texels(
             .fold(f64::INFINITY, f64::min)
     };
     let longest = order.iter().map(|&i| side(i)).fold(0.0, f64::max);
-    let try_at = |orientations: usize, s: f64, height: u32| {
-        attempt(
-            &variants,
-            orientations,
-            triangles,
-            &order,
-            s,
-            resolution,
-            height,
-            padding,
-        )
-    };
-    // With the minimum-area orientations alone, and with the square ones too where a chart
-    // has one: the greedy placement can do worse with more choices, so both are packed.
-    let more = variants.iter().any(|v| v.len() > 1);
+    let try_at =
+        |s: f64, height: u32| attempt(&variants, triangles, &order, s, resolution, height, padding);
 
     let mut tries = 0u32;
     let (s, packed) = if order.is_empty() {
@@ -977,18 +1092,11 @@ pub fn pack_texels(
             }
         }
         tries += 1;
-        let fitted = try_at(1, s, resolution).or_else(|| {
-            more.then(|| {
-                tries += 1;
-                try_at(2, s, resolution)
-            })
-            .flatten()
-        });
-        match fitted {
+        match try_at(s, resolution) {
             Some(a) => (s, Some(a)),
             None => {
                 let tall = resolution.saturating_mul(OVERFLOW_ROWS);
-                let rows = try_at(2, s, tall).map(|a| a.rows_used);
+                let rows = try_at(s, tall).map(|a| a.rows_used);
                 return Err(TexelError::DoesNotFit {
                     rows,
                     texels_per_unit: s,
@@ -998,46 +1106,17 @@ pub fn pack_texels(
         }
     } else {
         let r = resolution as f64;
-        let upper = |longest: f64| {
-            let hi = (r / area.sqrt()).min((r - 1e-3) / longest);
-            // Only degenerate charts (points, or a zero-length side): any density will do.
-            if hi.is_finite() && hi > 0.0 { hi } else { 1.0 }
-        };
-        let base_longest = order
-            .iter()
-            .map(|&i| variants[i][0].longer_side())
-            .fold(0.0, f64::max);
-        let search = |orientations: usize, hi: f64| {
-            largest_density(|s| try_at(orientations, s, resolution), hi, 0.0)
-        };
-        let base = search(1, upper(base_longest));
-        // The square orientations only where they may pack denser: searched down to the
-        // density of the minimum-area ones, or from scratch.
-        let square = match &base.0 {
-            _ if !more => (None, 0, base.2),
-            Some((s_base, _)) => {
-                let hi = upper(longest);
-                if hi > *s_base {
-                    largest_density(|s| try_at(2, s, resolution), hi, *s_base)
-                } else {
-                    (None, 0, base.2)
-                }
-            }
-            None => search(2, upper(longest)),
-        };
-        tries += base.1 + square.1;
-        // The larger density wins; the minimum-area orientations on a tie.
-        let best = match (base.0, square.0) {
-            (Some(b), Some(q)) if q.0 > b.0 => Some(q),
-            (Some(b), _) => Some(b),
-            (None, q) => q,
-        };
+        let hi = (r / area.sqrt()).min((r - 1e-3) / longest);
+        // Only degenerate charts (points, or a zero-length side): any density will do.
+        let hi = if hi.is_finite() && hi > 0.0 { hi } else { 1.0 };
+        let (best, searched, smallest) = largest_density(|s| try_at(s, resolution), hi, 0.0);
+        tries += searched;
         let Some((s, kept)) = best else {
             return Err(TexelError::NoFit {
                 charts: order.len(),
                 resolution,
                 padding,
-                texels_per_unit: base.2.min(square.2),
+                texels_per_unit: smallest,
                 tries,
             });
         };
@@ -1514,6 +1593,101 @@ mod tests {
             chart_of.extend(std::iter::repeat_n(c as u32, t.len()));
         }
         (all, all_tris, chart_of)
+    }
+
+    /// Whether row r of a column is occupied.
+    fn occupied(col: &[u64], r: u32) -> bool {
+        col[r as usize / 64] >> (r % 64) & 1 == 1
+    }
+
+    #[test]
+    fn column_floors_are_the_lowest_runs_of_empty_rows() {
+        let mut rng = SplitMix64::new(21);
+        for height in [1u32, 63, 64, 65, 200, 1024, 5000] {
+            for _ in 0..30 {
+                let mut col = vec![0u64; (height as usize).div_ceil(64)];
+                for _ in 0..rng.next_u64() % 12 {
+                    let a = (rng.next_u64() % height as u64) as u32;
+                    let len = 1 + (rng.next_u64() % 300) as u32;
+                    for r in a..(a + len).min(height) {
+                        col[r as usize / 64] |= 1 << (r % 64);
+                    }
+                }
+                let floors = column_floors(&col, height);
+                for (k, &floor) in floors.iter().enumerate() {
+                    let need = 1u32 << k;
+                    let lowest = (0..height)
+                        .find(|&r| r + need <= height && (r..r + need).all(|q| !occupied(&col, q)))
+                        .unwrap_or(height);
+                    assert_eq!(floor, lowest, "height {height}, level {k}");
+                }
+            }
+        }
+        assert_eq!(gap_level(1), 0);
+        assert_eq!(gap_level(7), 2);
+        assert_eq!(gap_level(8), 3);
+        assert_eq!(gap_level(u32::MAX), GAP_LEVELS - 1);
+    }
+
+    /// The 4 quarter turns of a random convex chart's footprint, about `size` texels across.
+    fn random_footprints(rng: &mut SplitMix64, size: f64) -> Vec<Option<Footprint>> {
+        let (rx, ry) = (rng.range(0.2, 1.0) * size, rng.range(0.2, 1.0) * size);
+        let (pts, tris) = convex(rng, rx, ry, 9);
+        let (lo, hi) = super::super::bbox(&pts).unwrap();
+        let box_size = [0, 1].map(|k| (hi[k] - lo[k] + 1.0).ceil() as u32);
+        let pts: Vec<[f64; 2]> = pts
+            .iter()
+            .map(|p| [p[0] - lo[0] + 0.5, p[1] - lo[1] + 0.5])
+            .collect();
+        let base = rasterize(&pts, &tris, box_size);
+        (0..4).map(|k| Some(turned_footprint(&base, k))).collect()
+    }
+
+    /// Whether `fp` at (x, y) meets an occupied texel of `atlas`, texel by texel.
+    fn collides(atlas: &Atlas, fp: &Footprint, x: u32, y: u32) -> bool {
+        (0..fp.width).any(|c| {
+            fp.column(c)
+                .iter()
+                .any(|r| (r[0]..=r[1]).any(|j| occupied(atlas.column(x + c), y + j)))
+        })
+    }
+
+    /// The branch and bound of `best_place` (sampled bounds, blocks by increasing bound)
+    /// finds the minimum of an exhaustive search, whose lowest free places are checked texel
+    /// by texel, in atlases filled at random.
+    #[test]
+    fn best_place_is_the_exhaustive_minimum() {
+        let mut rng = SplitMix64::new(5);
+        let (width, height) = (120u32, 160u32);
+        for round in 0..12 {
+            let mut atlas = Atlas::new(width, height);
+            for _ in 0..(4 + round * 2) {
+                let fps = random_footprints(&mut rng, 30.0);
+                let fp = fps[0].as_ref().unwrap();
+                let x = (rng.next_u64() % (width - fp.width + 1) as u64) as u32;
+                let y = (rng.next_u64() % (height - fp.height + 1) as u64) as u32;
+                atlas.place(fp, x, y, 2);
+            }
+            let fps = random_footprints(&mut rng, 20.0);
+            let mut exhaustive = None;
+            for (k, fp) in fps.iter().enumerate() {
+                let fp = fp.as_ref().unwrap();
+                for x in 0..=width - fp.width {
+                    let lowest = (0..=height - fp.height).find(|&y| !collides(&atlas, fp, x, y));
+                    let found = atlas.lowest_fit(fp, x, atlas.fit_range(fp, x), height - fp.height);
+                    assert_eq!(found, lowest, "round {round}, footprint {k}, x {x}");
+                    if let Some(y) = lowest {
+                        let trapped = atlas.trapped(fp, x, y) as f64;
+                        let score = y
+                            + fp.height
+                            + (TRAPPED_WEIGHT * trapped / fp.width as f64).round() as u32;
+                        let c = (score, k as u8, x, y);
+                        exhaustive = Some(exhaustive.map_or(c, |e: (u32, u8, u32, u32)| e.min(c)));
+                    }
+                }
+            }
+            assert_eq!(best_place(&atlas, &fps), exhaustive, "round {round}");
+        }
     }
 
     #[test]
