@@ -274,6 +274,57 @@ fn for_each_texel(
     }
 }
 
+/// Calls `f(j, i₀, i₁)` for every row j < `height` of texels that the closed triangle `t`
+/// (texel coordinates) meets, with the texels i₀ ≤ i ≤ i₁ (< `width`) of that row whose
+/// square [i − δ, i + 1 + δ] × [j − δ, j + 1 + δ] it meets: the set [`for_each_texel`]
+/// visits, row by row. A convex set meets an axis-parallel box exactly where its slice by the
+/// box's slab of rows, y ∈ [j − δ, j + 1 + δ], meets the box's columns; that slice's x-extent
+/// comes from the vertices inside the slab and the edges' crossings of its two lines. Cost
+/// O(rows) per triangle whatever its size in texels.
+fn for_each_texel_row(
+    t: [[f64; 2]; 3],
+    delta: f64,
+    width: u32,
+    height: u32,
+    mut f: impl FnMut(u32, u32, u32),
+) {
+    let lo = t[0][1].min(t[1][1]).min(t[2][1]);
+    let hi = t[0][1].max(t[1][1]).max(t[2][1]);
+    let (j0, j1) = (
+        (lo - 1.0 - delta).ceil().max(0.0),
+        (hi + delta).floor().min(height as f64 - 1.0),
+    );
+    if j0 > j1 || width == 0 {
+        return;
+    }
+    for j in j0 as u32..=j1 as u32 {
+        let (y0, y1) = (j as f64 - delta, j as f64 + 1.0 + delta);
+        let (mut x0, mut x1) = (f64::INFINITY, f64::NEG_INFINITY);
+        for e in 0..3 {
+            let (p, q) = (t[e], t[(e + 1) % 3]);
+            if p[1] >= y0 && p[1] <= y1 {
+                x0 = x0.min(p[0]);
+                x1 = x1.max(p[0]);
+            }
+            for y in [y0, y1] {
+                if (p[1] - y) * (q[1] - y) < 0.0 {
+                    let x = p[0] + (y - p[1]) / (q[1] - p[1]) * (q[0] - p[0]);
+                    x0 = x0.min(x);
+                    x1 = x1.max(x);
+                }
+            }
+        }
+        // Texels i with i − δ ≤ x1 and i + 1 + δ ≥ x0.
+        let (i0, i1) = (
+            (x0 - 1.0 - delta).ceil().max(0.0),
+            (x1 + delta).floor().min(width as f64 - 1.0),
+        );
+        if i0 <= i1 {
+            f(j, i0 as u32, i1 as u32);
+        }
+    }
+}
+
 /// A `width × height` bit raster, row-major, `words` u64 per row, bit i of a row in word
 /// i / 64 at bit i % 64.
 struct Bitmap {
@@ -294,12 +345,97 @@ impl Bitmap {
         }
     }
 
-    #[inline]
+    #[cfg(test)]
     fn set(&mut self, i: u32, j: u32) {
         self.bits[j as usize * self.words + i as usize / 64] |= 1 << (i % 64);
     }
 
-    #[inline]
+    /// Sets texels i₀ ≤ i ≤ i₁ of row j.
+    fn set_span(&mut self, j: u32, i0: u32, i1: u32) {
+        let row = &mut self.bits[j as usize * self.words..(j as usize + 1) * self.words];
+        let (w0, w1) = (i0 as usize / 64, i1 as usize / 64);
+        for (w, word) in row.iter_mut().enumerate().take(w1 + 1).skip(w0) {
+            let mut m = !0u64;
+            if w == w0 {
+                m &= !0u64 << (i0 % 64);
+            }
+            if w == w1 && i1 % 64 != 63 {
+                m &= (1u64 << (i1 % 64 + 1)) - 1;
+            }
+            *word |= m;
+        }
+    }
+
+    /// The runs [lo, hi] (inclusive) of set texels of every row, `runs[starts[j]..starts[j + 1]]`
+    /// for row j, from the words (O(words + runs)).
+    fn row_runs(&self) -> (Vec<u32>, Vec<[u32; 2]>) {
+        let mut starts = Vec::with_capacity(self.height as usize + 1);
+        let mut runs = Vec::new();
+        for j in 0..self.height {
+            starts.push(runs.len() as u32);
+            let row = &self.bits[j as usize * self.words..(j as usize + 1) * self.words];
+            let mut open: Option<u32> = None;
+            for (w, &word) in row.iter().enumerate() {
+                let base = w as u32 * 64;
+                let mut i = 0u32;
+                while i < 64 {
+                    let rest = word >> i;
+                    let run = if open.is_some() {
+                        rest.trailing_ones()
+                    } else {
+                        rest.trailing_zeros()
+                    };
+                    let run = run.min(64 - i);
+                    if run == 0 {
+                        // The bit at i starts (or ends) a run.
+                        match open {
+                            None => open = Some(base + i),
+                            Some(a) => {
+                                runs.push([a, base + i - 1]);
+                                open = None;
+                            }
+                        }
+                        continue;
+                    }
+                    i += run;
+                }
+            }
+            if let Some(a) = open {
+                runs.push([a, self.width - 1]);
+            }
+        }
+        starts.push(runs.len() as u32);
+        (starts, runs)
+    }
+
+    /// The runs of set texels of every column, as [`Bitmap::row_runs`] gives those of rows.
+    fn column_runs(&self) -> (Vec<u32>, Vec<[u32; 2]>) {
+        let mut starts = Vec::with_capacity(self.width as usize + 1);
+        let mut runs = Vec::new();
+        for i in 0..self.width {
+            starts.push(runs.len() as u32);
+            let (w, bit) = (i as usize / 64, i % 64);
+            let mut open: Option<u32> = None;
+            for j in 0..self.height {
+                let set = self.bits[j as usize * self.words + w] >> bit & 1 == 1;
+                match (set, open) {
+                    (true, None) => open = Some(j),
+                    (false, Some(a)) => {
+                        runs.push([a, j - 1]);
+                        open = None;
+                    }
+                    _ => {}
+                }
+            }
+            if let Some(a) = open {
+                runs.push([a, self.height - 1]);
+            }
+        }
+        starts.push(runs.len() as u32);
+        (starts, runs)
+    }
+
+    #[cfg(test)]
     fn get(&self, i: u32, j: u32) -> bool {
         self.bits[j as usize * self.words + i as usize / 64] >> (i % 64) & 1 == 1
     }
@@ -325,6 +461,7 @@ impl Footprint {
 /// The footprint of `base` turned `k` quarter turns counter-clockwise within its box: texel
 /// (i, j) of the base goes to (h − 1 − j, i) per turn (h the base's height), as the points
 /// go (x, y) ↦ (h − y, x) (see [`turn_point`]).
+#[cfg(test)]
 fn turned_footprint(base: &Bitmap, k: u8) -> Footprint {
     let (bw, bh) = (base.width, base.height);
     let (width, height) = if k % 2 == 0 { (bw, bh) } else { (bh, bw) };
@@ -366,6 +503,52 @@ fn turned_footprint(base: &Bitmap, k: u8) -> Footprint {
         spans,
         texels,
     }
+}
+
+/// The footprints of `base` turned 0, 1, 2 and 3 quarter turns counter-clockwise within its
+/// box, as [`turned_footprint`] makes them one by one, from the runs of its rows and columns:
+/// turned once, column i is base row h − 1 − i (rows of the turned frame = base columns);
+/// twice, column i is base column w − 1 − i read downwards; three times, column i is base
+/// row i read from its right end.
+fn turned_footprints(base: &Bitmap) -> [Footprint; 4] {
+    let (bw, bh) = (base.width, base.height);
+    let columns = base.column_runs();
+    let rows = base.row_runs();
+    let build = |width: u32,
+                 height: u32,
+                 (starts, runs): &(Vec<u32>, Vec<[u32; 2]>),
+                 pick: &dyn Fn(u32) -> u32,
+                 flip: Option<u32>| {
+        let mut fp_starts = Vec::with_capacity(width as usize + 1);
+        let mut spans = Vec::with_capacity(runs.len());
+        let mut texels = 0u64;
+        for i in 0..width {
+            fp_starts.push(spans.len() as u32);
+            let src = pick(i) as usize;
+            let line = &runs[starts[src] as usize..starts[src + 1] as usize];
+            match flip {
+                None => spans.extend_from_slice(line),
+                Some(len) => {
+                    spans.extend(line.iter().rev().map(|r| [len - 1 - r[1], len - 1 - r[0]]))
+                }
+            }
+            texels += line.iter().map(|r| (r[1] - r[0] + 1) as u64).sum::<u64>();
+        }
+        fp_starts.push(spans.len() as u32);
+        Footprint {
+            width,
+            height,
+            starts: fp_starts,
+            spans,
+            texels,
+        }
+    };
+    [
+        build(bw, bh, &columns, &|i| i, None),
+        build(bh, bw, &rows, &|i| bh - 1 - i, None),
+        build(bw, bh, &columns, &|i| bw - 1 - i, Some(bh)),
+        build(bh, bw, &rows, &|i| i, Some(bw)),
+    ]
 }
 
 /// Point `p` of a box `size` (texels, integer sides) turned `k` quarter turns
@@ -490,7 +673,9 @@ fn rasterize(points: &[[f64; 2]], triangles: &[[u32; 3]], size: [u32; 2]) -> Bit
         let mut bm = Bitmap::new(size[0], size[1]);
         for t in tris {
             let t = t.map(|v| points[v as usize]);
-            for_each_texel(t, DELTA, size[0], size[1], |i, j| bm.set(i, j));
+            for_each_texel_row(t, DELTA, size[0], size[1], |j, i0, i1| {
+                bm.set_span(j, i0, i1)
+            });
         }
         bm
     };
@@ -870,7 +1055,10 @@ fn attempt(
                         let (size, offset) = *frame;
                         rasterize(&p.texel_points(s, offset), &triangles[i], size)
                     });
-                    (0..4u8).map(move |k| base.as_ref().map(|b| turned_footprint(b, k)))
+                    match base {
+                        Some(b) => turned_footprints(&b).map(Some),
+                        None => [None, None, None, None],
+                    }
                 })
                 .collect()
         })
@@ -966,8 +1154,11 @@ fn largest_density(
 /// texel coordinates (continuous, not snapped) / resolution.
 ///
 /// 1. **Footprint.** At density s (texels per unit) a chart's texels are those its closed
-///    triangles meet (separating axes: x, y and the 3 edge normals), so even slivers thinner
-///    than a texel mark what they cross. The chart is centred in a texel box of sides
+///    triangles meet, so even slivers thinner than a texel mark what they cross: row by
+///    row, the texels under the x-extent of the triangle's slice by the row
+///    (`for_each_texel_row`, O(rows) per triangle; [`check_texel_padding`] finds the same
+///    set by separating axes, texel by texel). The footprint's 4 quarter turns come from the
+///    runs of its rows and columns. The chart is centred in a texel box of sides
 ///    ⌈s·w + 4δ⌉ × ⌈s·h + 4δ⌉ (w × h its rectangle, δ = 1e-7 texels).
 /// 2. **Orientations.** Each chart is turned about its centroid to its minimum-area
 ///    rectangle (convex hull, rotating calipers: `layout::pack`) and, where that shrinks its
@@ -1593,6 +1784,88 @@ mod tests {
             chart_of.extend(std::iter::repeat_n(c as u32, t.len()));
         }
         (all, all_tris, chart_of)
+    }
+
+    /// The rows' spans of the packer's raster and the checker's texel-by-texel test mark the
+    /// same texels: with a margin δ = 1e-7 either way, each contains the other.
+    #[test]
+    fn row_spans_mark_what_the_texel_test_marks() {
+        let mut rng = SplitMix64::new(8);
+        let (w, h) = (40u32, 40u32);
+        let mut same = 0;
+        for n in 0..2000 {
+            let scale = 10f64.powf(rng.range(-2.0, 1.5));
+            let c = [rng.range(-2.0, 42.0), rng.range(-2.0, 42.0)];
+            let mut t = [[0.0; 2]; 3];
+            for p in &mut t {
+                *p = [
+                    c[0] + scale * rng.range(-1.0, 1.0),
+                    c[1] + scale * rng.range(-1.0, 1.0),
+                ];
+            }
+            match n % 5 {
+                // A sliver, a segment, a point, vertices on texel corners.
+                0 => t[2] = [0.5 * (t[0][0] + t[1][0]), 0.5 * (t[0][1] + t[1][1]) + 1e-9],
+                1 => t[2] = t[1],
+                2 => t = [t[0]; 3],
+                3 => t = t.map(|p| p.map(f64::round)),
+                _ => {}
+            }
+            let raster = |delta: f64, rows: bool| {
+                let mut bm = Bitmap::new(w, h);
+                if rows {
+                    for_each_texel_row(t, delta, w, h, |j, i0, i1| bm.set_span(j, i0, i1));
+                } else {
+                    for_each_texel(t, delta, w, h, |i, j| bm.set(i, j));
+                }
+                bm.bits
+            };
+            let within = |a: &[u64], b: &[u64]| a.iter().zip(b).all(|(x, y)| x & !y == 0);
+            assert!(within(&raster(0.0, false), &raster(1e-7, true)), "{t:?}");
+            assert!(within(&raster(0.0, true), &raster(1e-7, false)), "{t:?}");
+            same += (raster(0.0, true) == raster(0.0, false)) as u32;
+        }
+        // Ties decided by rounding aside, the sets are the same.
+        assert!(same >= 1990, "{same} of 2000 identical");
+    }
+
+    /// The 4 footprints from the rows' and columns' runs are those turned texel by texel, on
+    /// random bitmaps across word boundaries.
+    #[test]
+    fn footprints_from_runs_match_the_turned_bitmaps() {
+        let mut rng = SplitMix64::new(9);
+        for (bw, bh) in [
+            (1, 1),
+            (1, 7),
+            (63, 2),
+            (64, 64),
+            (65, 3),
+            (130, 70),
+            (200, 129),
+        ] {
+            let mut bm = Bitmap::new(bw, bh);
+            let density = rng.range(0.05, 0.95);
+            for j in 0..bh {
+                for i in 0..bw {
+                    if rng.next_f64() < density {
+                        bm.set(i, j);
+                    }
+                }
+            }
+            let fast = turned_footprints(&bm);
+            for (k, f) in fast.iter().enumerate() {
+                let slow = turned_footprint(&bm, k as u8);
+                assert_eq!(
+                    (f.width, f.height, f.texels),
+                    (slow.width, slow.height, slow.texels)
+                );
+                assert_eq!(
+                    (&f.starts, &f.spans),
+                    (&slow.starts, &slow.spans),
+                    "{bw}×{bh}, turn {k}"
+                );
+            }
+        }
     }
 
     /// Whether row r of a column is occupied.
