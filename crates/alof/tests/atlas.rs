@@ -350,3 +350,35 @@ fn a_bound_no_chart_can_meet_ends_in_small_valid_charts() {
         "a chart of {largest} triangles was not split"
     );
 }
+
+/// A steep cone of 3 triangles (apex 1 over the thin triangle 0, 2, 5) with a fan of 2 more
+/// on one side: every split by normals or by distance leaves a single triangle, and no
+/// flattening of the cone is near an isometry. The atlas cuts it into a fan without an
+/// interior vertex and a pair (both isometric), within the L∞ bound, with no
+/// single-triangle chart.
+#[test]
+fn a_steep_cone_is_split_within_the_linf_bound() {
+    let mesh = TriMesh {
+        positions: vec![
+            [0.0, 0.0, 0.0],
+            [0.5, 0.02, 1.0],
+            [1.0, 0.0, 0.0],
+            [0.5, -0.8, 0.0],
+            [-0.5, -0.5, 0.0],
+            [0.5, 0.05, 0.0],
+        ],
+        triangles: vec![[0, 1, 2], [0, 2, 3], [0, 3, 4], [5, 1, 0], [2, 1, 5]],
+    };
+    let a = assert_valid(
+        "steep cone",
+        atlas(&raw(&mesh), &AtlasOptions::default()).unwrap(),
+    );
+    // Both pieces unfold isometrically (2.52 without the pair candidates: the split by
+    // distance keeps the cone whole, in a piece too small to split again).
+    assert!(
+        a.map.distortion.linf < 1.0 + 1e-6,
+        "L∞ {}",
+        a.map.distortion.linf
+    );
+    assert!(a.map.charts.iter().all(|c| c.n_triangles >= 2));
+}

@@ -15,7 +15,9 @@
 //! - its final map (the paper's map refined; also a near-isometric one, whose refinement
 //!   `RefineOptions::skip_below_linf` does not skip while its L∞ exceeds the bound) has an L∞
 //!   above [`super::AtlasOptions::max_stretch_inf`], for a part of at least
-//!   [`MIN_LINF_SPLIT_TRIANGLES`], where the split leaves no single-triangle piece,
+//!   [`MIN_LINF_SPLIT_TRIANGLES`], where the split leaves no single-triangle piece (a part
+//!   of at most [`MAX_PAIR_SPLIT_TRIANGLES`] also tries its worst-shaped triangle with a
+//!   neighbour, and keeps the first split within the bound),
 //!
 //! and each resulting piece is treated the same way, at most [`MAX_SPLIT_DEPTH`] splits deep
 //! and, for the L² bound, never below [`MIN_SPLIT_TRIANGLES`] triangles. A part whose paper map
@@ -52,6 +54,13 @@ pub const MIN_SPLIT_TRIANGLES: usize = 64;
 /// split (small charts around a sharp feature: one of 46 triangles of `42400-IDGH.stl` kept
 /// L∞ 4.85 and one of 59 of `motorBike.obj.gz` 2.70 under the 64 above).
 pub const MIN_LINF_SPLIT_TRIANGLES: usize = 4;
+
+/// A part of at most this many triangles split for L∞ also tries the splits into its
+/// worst-shaped triangle with one of its neighbours and the rest ([`sliver_pairs`]), each
+/// charted, and keeps the first within the bound (else the lowest L∞): a 5-triangle chart of
+/// `42400-IDGH.stl` (a cone of 3 triangles around a sliver, where the splits by normals and
+/// by distance leave a single triangle) kept L∞ 4.75 for want of it.
+pub const MAX_PAIR_SPLIT_TRIANGLES: usize = 32;
 
 /// A part whose paper map fails the bound is refined to see whether the refined map passes
 /// only up to this many triangles; a larger one is split right away (on the shared meshes the
@@ -390,13 +399,54 @@ impl Charter<'_> {
         };
         // By normals first; by geodesic distance where normals give none, or (for an L∞
         // split) only a sliver of a piece, since the halves by distance are balanced.
-        let split = match by_normals.as_deref().and_then(pieces) {
+        let first = match by_normals.as_deref().and_then(pieces) {
             None if by_normals.is_none() || min_piece > 1 => pieces(&by_distance()),
             split => split,
         };
-        let Some((opened, components)) = split else {
-            return Ok(None);
-        };
+        if !(min_piece > 1 && n_t <= MAX_PAIR_SPLIT_TRIANGLES) {
+            return first
+                .map(|split| self.chart_split(part, split, depth, spent))
+                .transpose();
+        }
+        // A small part split for L∞: that split, then its worst-shaped triangle with each
+        // neighbour ([`sliver_pairs`]); the first whose charts are within the bound, else the
+        // one of the lowest L∞ (each is charted: the part has at most 32 triangles).
+        let pairs = sliver_pairs(&part.mesh, graph);
+        let candidates = first
+            .into_iter()
+            .chain(pairs.iter().filter_map(|cut| pieces(cut)));
+        let mut best: Option<(f64, ComponentCharts)> = None;
+        for split in candidates {
+            let charts = self.chart_split(part, split, depth, Timings::default())?;
+            let linf = charts
+                .pieces
+                .iter()
+                .map(|p| p.flat.report.distortion.linf)
+                .fold(0.0, f64::max);
+            if best.as_ref().is_none_or(|b| linf < b.0) {
+                best = Some((linf, charts));
+            }
+            if linf <= self.max_stretch_inf {
+                break;
+            }
+        }
+        Ok(best.map(|(_, mut charts)| {
+            if let Some(first) = charts.pieces.first_mut() {
+                first.flat.timings.add(&spent);
+            }
+            charts
+        }))
+    }
+
+    /// Charts the pieces of a split of `part` (the opened part and its components) one
+    /// level deeper, in parallel; `spent` goes with the first piece.
+    fn chart_split(
+        &self,
+        part: &Part,
+        (opened, components): (crate::cut::CutMesh, Vec<crate::mesh::Component>),
+        depth: usize,
+        spent: Timings,
+    ) -> Result<ComponentCharts, Error> {
         let parts: Vec<Part> = components
             .into_iter()
             .map(|c| part.piece(c, Some(&opened.origin)))
@@ -417,8 +467,82 @@ impl Charter<'_> {
         if let Some(first) = all.pieces.first_mut() {
             first.flat.timings.add(&spent);
         }
-        Ok(Some(all))
+        Ok(all)
     }
+}
+
+/// Cuts (as edge masks of `graph`) that part `mesh` into its worst-shaped triangle t (the
+/// smallest quality 4√3·area / Σ edge², 1 for an equilateral triangle, 0 for a degenerate
+/// one) with one of its neighbours u, and the rest: one per neighbour, across t's longest
+/// edge first. A triangle of the rest left on its own joins the pair where it touches it,
+/// and a pair's side with an interior vertex is not offered. Two triangles sharing an edge,
+/// and any fan without an interior vertex, unfold into the plane without stretch, so the
+/// pair's chart is an isometry whatever t's shape.
+fn sliver_pairs(mesh: &TriMesh, graph: &EdgeGraph) -> Vec<Vec<bool>> {
+    use crate::geom::{dot3, sub3, triangle_area_3d};
+    let n_t = mesh.n_triangles();
+    let quality = |t: usize| {
+        let p = mesh.corners(t);
+        let sq = |a: [f64; 3], b: [f64; 3]| dot3(sub3(a, b), sub3(a, b));
+        let edges = sq(p[0], p[1]) + sq(p[1], p[2]) + sq(p[2], p[0]);
+        if edges > 0.0 {
+            4.0 * 3f64.sqrt() * triangle_area_3d(p) / edges
+        } else {
+            0.0
+        }
+    };
+    let Some(worst) = (0..n_t).min_by(|&a, &b| quality(a).total_cmp(&quality(b))) else {
+        return Vec::new();
+    };
+    // The triangles across each triangle's interior edges, and the edges' lengths.
+    let mut neighbours: Vec<Vec<(u32, f64)>> = vec![Vec::new(); n_t];
+    for (e, f) in graph.faces.iter().enumerate() {
+        if f[1] != NONE {
+            neighbours[f[0] as usize].push((f[1], graph.length[e]));
+            neighbours[f[1] as usize].push((f[0], graph.length[e]));
+        }
+    }
+    let mut across = neighbours[worst].clone();
+    across.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+    across
+        .into_iter()
+        .map(|(u, _)| {
+            let mut pair = vec![false; n_t];
+            pair[worst] = true;
+            pair[u as usize] = true;
+            // Lone triangles of the rest (no neighbour outside the pair) join it.
+            let lone: Vec<usize> = (0..n_t)
+                .filter(|&t| !pair[t] && neighbours[t].iter().all(|&(v, _)| pair[v as usize]))
+                .collect();
+            for t in lone {
+                pair[t] = true;
+            }
+            pair
+        })
+        // No vertex all of whose edges lie inside the pair's side: such a fan is a cone,
+        // which no isometry flattens.
+        .filter(|pair| {
+            let mut boundary = vec![false; mesh.n_vertices()];
+            for (e, f) in graph.faces.iter().enumerate() {
+                let inside = |t: u32| t != NONE && pair[t as usize];
+                if inside(f[0]) != inside(f[1]) {
+                    for v in graph.ends[e] {
+                        boundary[v as usize] = true;
+                    }
+                }
+            }
+            (0..n_t)
+                .filter(|&t| pair[t])
+                .all(|t| mesh.triangles[t].iter().all(|&v| boundary[v as usize]))
+        })
+        .map(|pair| {
+            graph
+                .faces
+                .iter()
+                .map(|f| f[1] != NONE && pair[f[0] as usize] != pair[f[1] as usize])
+                .collect()
+        })
+        .collect()
 }
 
 #[cfg(test)]
