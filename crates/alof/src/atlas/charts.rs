@@ -155,7 +155,7 @@ impl Charter<'_> {
         let splittable = depth < MAX_SPLIT_DEPTH && n_t >= 2;
         if closed || handles {
             if splittable {
-                if let Some(charts) = self.split(&part, &graph, depth, spent, 1)? {
+                if let Some(charts) = self.split(&part, &graph, depth, spent, None)? {
                     return Ok(charts);
                 }
             }
@@ -163,7 +163,7 @@ impl Charter<'_> {
         }
         let splittable = splittable && n_t >= MIN_SPLIT_TRIANGLES;
         if splittable && normal_agreement(&part.mesh) < MIN_NORMAL_AGREEMENT {
-            if let Some(charts) = self.split(&part, &graph, depth, spent, 1)? {
+            if let Some(charts) = self.split(&part, &graph, depth, spent, None)? {
                 return Ok(charts);
             }
         }
@@ -190,7 +190,7 @@ impl Charter<'_> {
             // as the seam policy opens such a piece).
             Err(Error::ClosedComponent { .. }) => {
                 if splittable {
-                    if let Some(charts) = self.split(&part, &graph, depth, spent, 1)? {
+                    if let Some(charts) = self.split(&part, &graph, depth, spent, None)? {
                         return Ok(charts);
                     }
                 }
@@ -199,7 +199,7 @@ impl Charter<'_> {
             // No map of the whole (a numerical failure): its pieces may have one.
             Err(e) => {
                 if splittable {
-                    if let Some(charts) = self.split(&part, &graph, depth, spent, 1)? {
+                    if let Some(charts) = self.split(&part, &graph, depth, spent, None)? {
                         return Ok(charts);
                     }
                 }
@@ -209,14 +209,14 @@ impl Charter<'_> {
         // The paper's map fails the bound: the refined one may pass, where it is small enough
         // for the test to cost less than the split it may save.
         if n_t > MAX_REFINED_TEST_TRIANGLES {
-            if let Some(charts) = self.split(&part, &graph, depth, spent, 1)? {
+            if let Some(charts) = self.split(&part, &graph, depth, spent, None)? {
                 return Ok(charts);
             }
         }
         let refined = match self.flatten(&part, Timings::default(), Some(paper)) {
             Ok(refined) => refined,
             Err(e) => {
-                return match self.split(&part, &graph, depth, spent, 1)? {
+                return match self.split(&part, &graph, depth, spent, None)? {
                     Some(charts) => Ok(charts),
                     None => Err(e),
                 };
@@ -237,7 +237,7 @@ impl Charter<'_> {
         for p in &refined.pieces {
             with_refined.add(&p.flat.timings);
         }
-        match self.split(&part, &graph, depth, with_refined, 1)? {
+        match self.split(&part, &graph, depth, with_refined, None)? {
             Some(charts) => Ok(charts),
             None => {
                 // Kept after all: the tests' time goes with its first piece (each piece keeps
@@ -323,7 +323,8 @@ impl Charter<'_> {
             for p in &charts.pieces {
                 with_refined.add(&p.flat.timings);
             }
-            if let Some(split) = self.split(part, graph, depth, with_refined, 2)? {
+            let linf = max_linf(&charts);
+            if let Some(split) = self.split(part, graph, depth, with_refined, Some(linf))? {
                 return Ok(split);
             }
         }
@@ -360,17 +361,21 @@ impl Charter<'_> {
     }
 
     /// Splits `part` in two and charts each piece one level deeper (both halves at once);
-    /// `None` where the split leaves no piece smaller than `part`, or a piece of fewer than
-    /// `min_piece` triangles (2 for a split that is only for L∞: no single-triangle chart).
+    /// `None` where the split leaves no piece smaller than `part`, or, for a split that is
+    /// only for L∞ (`linf_of_whole`: the L∞ of the part's own charts), a single-triangle
+    /// piece. A part of at most [`MAX_PAIR_SPLIT_TRIANGLES`] split for L∞ also tries the
+    /// splits of [`sliver_pairs`], each charted: the first within the bound is kept, else the
+    /// one of the lowest L∞, and none (`None`) unless it is below the whole part's.
     fn split(
         &self,
         part: &Part,
         graph: &EdgeGraph,
         depth: usize,
         spent: Timings,
-        min_piece: usize,
+        linf_of_whole: Option<f64>,
     ) -> Result<Option<ComponentCharts>, Error> {
         let n_t = part.mesh.n_triangles();
+        let min_piece = if linf_of_whole.is_some() { 2 } else { 1 };
         let by_normals = split_by_normals(&part.mesh, graph).map(|side| {
             let mut cut = vec![false; graph.n_edges()];
             for (e, f) in graph.faces.iter().enumerate() {
@@ -403,39 +408,54 @@ impl Charter<'_> {
             None if by_normals.is_none() || min_piece > 1 => pieces(&by_distance()),
             split => split,
         };
-        if !(min_piece > 1 && n_t <= MAX_PAIR_SPLIT_TRIANGLES) {
-            return first
-                .map(|split| self.chart_split(part, split, depth, spent))
-                .transpose();
-        }
+        let whole = match linf_of_whole {
+            Some(linf) if n_t <= MAX_PAIR_SPLIT_TRIANGLES => linf,
+            _ => {
+                return first
+                    .map(|split| self.chart_split(part, split, depth, spent))
+                    .transpose();
+            }
+        };
         // A small part split for L∞: that split, then its worst-shaped triangle with each
-        // neighbour ([`sliver_pairs`]); the first whose charts are within the bound, else the
-        // one of the lowest L∞ (each is charted: the part has at most 32 triangles).
+        // neighbour; each is charted (the part has at most 32 triangles), and the time of
+        // those not kept goes with the one kept.
         let pairs = sliver_pairs(&part.mesh, graph);
         let candidates = first
             .into_iter()
             .chain(pairs.iter().filter_map(|cut| pieces(cut)));
         let mut best: Option<(f64, ComponentCharts)> = None;
+        let mut failure = None;
+        let mut discarded = spent;
         for split in candidates {
-            let charts = self.chart_split(part, split, depth, Timings::default())?;
-            let linf = charts
-                .pieces
-                .iter()
-                .map(|p| p.flat.report.distortion.linf)
-                .fold(0.0, f64::max);
-            if best.as_ref().is_none_or(|b| linf < b.0) {
-                best = Some((linf, charts));
+            let charts = match self.chart_split(part, split, depth, Timings::default()) {
+                Ok(charts) => charts,
+                Err(e) => {
+                    failure.get_or_insert(e);
+                    continue;
+                }
+            };
+            let linf = max_linf(&charts);
+            let dropped = match &best {
+                Some(b) if b.0 <= linf => Some(charts),
+                _ => best.replace((linf, charts)).map(|b| b.1),
+            };
+            for p in dropped.iter().flat_map(|d| &d.pieces) {
+                discarded.add(&p.flat.timings);
             }
             if linf <= self.max_stretch_inf {
                 break;
             }
         }
-        Ok(best.map(|(_, mut charts)| {
-            if let Some(first) = charts.pieces.first_mut() {
-                first.flat.timings.add(&spent);
+        match best {
+            Some((linf, mut charts)) if linf < whole => {
+                if let Some(first) = charts.pieces.first_mut() {
+                    first.flat.timings.add(&discarded);
+                }
+                Ok(Some(charts))
             }
-            charts
-        }))
+            Some(_) => Ok(None),
+            None => failure.map_or(Ok(None), Err),
+        }
     }
 
     /// Charts the pieces of a split of `part` (the opened part and its components) one
@@ -469,6 +489,16 @@ impl Charter<'_> {
         }
         Ok(all)
     }
+}
+
+/// The largest L∞ stretch of `charts`' pieces (∞ where one is not a number).
+fn max_linf(charts: &ComponentCharts) -> f64 {
+    charts
+        .pieces
+        .iter()
+        .map(|p| p.flat.report.distortion.linf)
+        .map(|l| if l.is_nan() { f64::INFINITY } else { l })
+        .fold(0.0, f64::max)
 }
 
 /// Cuts (as edge masks of `graph`) that part `mesh` into its worst-shaped triangle t (the

@@ -725,7 +725,7 @@ impl Atlas {
             height,
             words,
             cols: vec![0; words * width as usize],
-            floors: vec![[0; GAP_LEVELS]; width as usize],
+            floors: vec![column_floors(&vec![0; words], height); width as usize],
             top: vec![0; width as usize],
         }
     }
@@ -770,9 +770,11 @@ impl Atlas {
     }
 
     /// The range [y₀, y₁] in which the lowest free y of `fp`, its left column at x, lies
-    /// ([`Atlas::lowest_fit`]): y₀ = max over columns c of (floor − a_c) and
-    /// y₁ = max (top − a_c), a_c the bottom of column c's first run. Below y₀ a first run
-    /// meets the solid floor; at y₁ every run is above everything.
+    /// ([`Atlas::lowest_fit`]): y₀ = max over columns c of (floor_k − a_c) and
+    /// y₁ = max (top − a_c), a_c the bottom of column c's first run, of ℓ_c rows, and
+    /// floor_k the column's lowest start of 2ᵏ empty rows, k = ⌊log₂ ℓ_c⌋ ([`gap_level`]).
+    /// Below y₀ a first run finds no such stretch of empty rows to lie in; at y₁ every run is
+    /// above everything.
     fn fit_range(&self, fp: &Footprint, x: u32) -> [u32; 2] {
         self.fit_range_sampled(fp, x, 1)
     }
@@ -957,8 +959,9 @@ const BOUND_COLUMNS: u32 = 16;
 /// the chart, [`Atlas::trapped`]), then the smallest k (the first orientation, the fewest
 /// turns), then the smallest x; `None` where it fits nowhere.
 ///
-/// Branch and bound: every candidate's score is at least y₀ + height
-/// ([`Atlas::fit_range`]); the candidates are visited by increasing bound, in parallel
+/// Branch and bound: every candidate's score is at least y₀ + height, y₀ bounded from below
+/// over at most [`BOUND_COLUMNS`] of its columns ([`Atlas::fit_range_sampled`]) and then
+/// over all ([`Atlas::fit_range`]); the candidates are visited by increasing bound, in parallel
 /// blocks sharing the best score found so far, and one is skipped only where its bound
 /// exceeds that score (ties are kept), so the minimum, and the layout, do not depend on the
 /// threads.
@@ -1098,16 +1101,14 @@ fn attempt(
     })
 }
 
-/// The largest density above `floor` at which `try_at` packs, searched from the upper bound
-/// `hi`: steps by [`DESCENT`] down until a packing succeeds or the next step would not be above
-/// `floor` (at most [`MAX_DESCENT`]), then [`BISECTIONS`] bisections of log s between the
-/// success (or, where there is none, the floor) and the last failure. Returns the density and
-/// its packing (`None` where no density succeeded), the densities tried, and the smallest one
-/// tried (`hi` where none was: `hi ≤ floor`).
+/// The largest density at which `try_at` packs, searched from the upper bound `hi`: steps by
+/// [`DESCENT`] down until a packing succeeds (at most [`MAX_DESCENT`]), then [`BISECTIONS`]
+/// bisections of log s between the success and the last failure. Returns the density and its
+/// packing (`None` where no density succeeded), the densities tried, and the smallest one
+/// tried.
 fn largest_density(
     try_at: impl Fn(f64) -> Option<Attempt>,
     hi: f64,
-    floor: f64,
 ) -> (Option<(f64, Attempt)>, u32, f64) {
     let mut tries = 0;
     let mut best: Option<(f64, Attempt)> = None;
@@ -1115,9 +1116,6 @@ fn largest_density(
     let mut smallest = hi;
     let mut s = hi;
     for _ in 0..=MAX_DESCENT {
-        if s <= floor {
-            break;
-        }
         tries += 1;
         smallest = s;
         if let Some(a) = try_at(s) {
@@ -1127,8 +1125,7 @@ fn largest_density(
         failed = Some(s);
         s *= DESCENT;
     }
-    let mut lo = best.as_ref().map_or(floor, |b| b.0);
-    if let Some(mut up) = failed.filter(|_| lo > 0.0) {
+    if let (Some(mut lo), Some(mut up)) = (best.as_ref().map(|b| b.0), failed) {
         for _ in 0..BISECTIONS {
             let mid = (lo * up).sqrt();
             tries += 1;
@@ -1175,7 +1172,7 @@ fn largest_density(
 ///    1.5 × the empty texels it traps under itself per column of its width (rows), then the
 ///    first orientation and the fewest turns, then the smallest x. Against the lowest top
 ///    alone, the trapped texels raised the mean utilization on the shared meshes' charts from
-///    0.667 to 0.681. The search is a branch and bound (`best_place`) whose result is that of
+///    0.667 to 0.682 (6 bisections). The search is a branch and bound (`best_place`) whose result is that of
 ///    the exhaustive one. Two charts' texels are then more than `padding` apart in Chebyshev
 ///    distance. Boxes lie inside the grid (no margin to the border).
 /// 4. **Density.** With `texels_per_unit: Some(s)`, s is used as given. With `None`: the
@@ -1300,7 +1297,7 @@ pub fn pack_texels(
         let hi = (r / area.sqrt()).min((r - 1e-3) / longest);
         // Only degenerate charts (points, or a zero-length side): any density will do.
         let hi = if hi.is_finite() && hi > 0.0 { hi } else { 1.0 };
-        let (best, searched, smallest) = largest_density(|s| try_at(s, resolution), hi, 0.0);
+        let (best, searched, smallest) = largest_density(|s| try_at(s, resolution), hi);
         tries += searched;
         let Some((s, kept)) = best else {
             return Err(TexelError::NoFit {
@@ -1556,7 +1553,7 @@ mod tests {
         );
         assert!(check.is_ok(), "{check:?}");
         assert!(packing.rows_used <= packing.resolution);
-        assert!(packing.tries <= 2 * (1 + MAX_DESCENT + BISECTIONS));
+        assert!(packing.tries <= 1 + MAX_DESCENT + BISECTIONS);
         let scale = packing.resolution as f64 / packing.texels_per_unit;
         let mut area = 0.0;
         for (k, ((before, t), after)) in charts.iter().zip(&uv).enumerate() {
@@ -1931,7 +1928,8 @@ mod tests {
     #[test]
     fn best_place_is_the_exhaustive_minimum() {
         let mut rng = SplitMix64::new(5);
-        let (width, height) = (120u32, 160u32);
+        // Wide enough for 4 footprints × ~380 columns: about 6 blocks of candidates.
+        let (width, height) = (400u32, 160u32);
         for round in 0..12 {
             let mut atlas = Atlas::new(width, height);
             for _ in 0..(4 + round * 2) {
