@@ -56,7 +56,7 @@ pub const MIN_SPLIT_TRIANGLES: usize = 64;
 pub const MIN_LINF_SPLIT_TRIANGLES: usize = 4;
 
 /// A part of at most this many triangles split for L∞ also tries the splits into its
-/// worst-shaped triangle with one of its neighbours and the rest ([`sliver_pairs`]), each
+/// worst-shaped triangle with one of its neighbours and the rest (`sliver_pairs`), each
 /// charted, and keeps the first within the bound (else the lowest L∞): a 5-triangle chart of
 /// `42400-IDGH.stl` (a cone of 3 triangles around a sliver, where the splits by normals and
 /// by distance leave a single triangle) kept L∞ 4.75 for want of it.
