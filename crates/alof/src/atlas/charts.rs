@@ -376,15 +376,7 @@ impl Charter<'_> {
     ) -> Result<Option<ComponentCharts>, Error> {
         let n_t = part.mesh.n_triangles();
         let min_piece = if linf_of_whole.is_some() { 2 } else { 1 };
-        let by_normals = split_by_normals(&part.mesh, graph).map(|side| {
-            let mut cut = vec![false; graph.n_edges()];
-            for (e, f) in graph.faces.iter().enumerate() {
-                if f[1] != NONE && side[f[0] as usize] != side[f[1] as usize] {
-                    cut[e] = true;
-                }
-            }
-            cut
-        });
+        let by_normals = split_by_normals(&part.mesh, graph).map(|side| cut_between(graph, &side));
         let by_distance = || {
             let mut cut = vec![false; graph.n_edges()];
             bisect(graph, &part.mesh.triangles, &mut cut);
@@ -565,13 +557,17 @@ fn sliver_pairs(mesh: &TriMesh, graph: &EdgeGraph) -> Vec<Vec<bool>> {
                 .filter(|&t| pair[t])
                 .all(|t| mesh.triangles[t].iter().all(|&v| boundary[v as usize]))
         })
-        .map(|pair| {
-            graph
-                .faces
-                .iter()
-                .map(|f| f[1] != NONE && pair[f[0] as usize] != pair[f[1] as usize])
-                .collect()
-        })
+        .map(|pair| cut_between(graph, &pair))
+        .collect()
+}
+
+/// The cut (an edge mask of `graph`) between the triangles on `side` and the others: the
+/// interior edges whose two triangles lie on different sides.
+fn cut_between(graph: &EdgeGraph, side: &[bool]) -> Vec<bool> {
+    graph
+        .faces
+        .iter()
+        .map(|f| f[1] != NONE && side[f[0] as usize] != side[f[1] as usize])
         .collect()
 }
 
