@@ -627,6 +627,9 @@ fn eigen_paths(charts: &[alof::ChartReport]) -> String {
         .iter()
         .map(|c| match c.eigen_method {
             _ if c.eigen_fell_back => "multilevel→direct (fell back)",
+            _ if c.eigen_fine_skipped && c.distortion_raw.flipped == 0 => {
+                "multilevel, finest level skipped (refined)"
+            }
             _ if c.eigen_fine_skipped => "multilevel, finest level skipped (folds)",
             alof::EigenMethod::Multilevel => "multilevel",
             alof::EigenMethod::ShiftInvertLanczos => "direct",

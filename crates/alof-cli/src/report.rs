@@ -682,10 +682,11 @@ impl Report {
                 plural(ch.eigen_solves, "solve"),
                 ch.residuals[0],
                 ch.residuals[1],
-                if ch.eigen_fine_skipped {
-                    " (finest level skipped: the coarse map folds)"
-                } else {
-                    ""
+                match (ch.eigen_fine_skipped, ch.distortion_raw.flipped) {
+                    (false, _) => "",
+                    (true, 0) =>
+                        " (finest level skipped: the refinement starts from the coarse map)",
+                    (true, _) => " (finest level skipped: the coarse map folds)",
                 }
             );
         }

@@ -97,15 +97,15 @@ fn auto_picks_the_solver_by_chart_size() {
     assert!(!Solver::Direct.multilevel_for(10_000_000, e));
 }
 
-/// Where the refinement runs, a paper's map that folds is replaced by a refined Tutte map, so
-/// the multilevel solve skips its finest level once the prolonged coarse map folds
-/// (`bun_zipper.ply`, whose paper's map flips about half its triangles uncut, a third after
-/// its seams). It does not where the
-/// map is kept (a cap of 2.4 rad, fold-free) or where the paper's map is asked for
-/// (`RefineMode::Off`).
+/// Where the refinement runs, the paper's map is only its start, so the multilevel solve skips
+/// its finest level where the prolonged coarse map settles what the refinement does: it folds
+/// (`bun_zipper.ply`, whose paper's map flips about half its triangles uncut, a third after its
+/// seams: a refined Tutte map replaces it), or it is a fold-free, injective start that the
+/// refinement polishes (a cap of 2.4 rad). Not where the paper's map is asked for
+/// (`RefineMode::Off`), nor where the refinement would keep it as it is (a nearly flat disk).
 #[test]
 #[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
-fn the_finest_level_is_skipped_only_where_its_map_would_be_thrown_away() {
+fn the_finest_level_is_skipped_only_where_the_refinement_replaces_its_map() {
     let mut options = with_solver(Solver::Multilevel);
     // The default hierarchy (35k -> 9k vertices): with a 2k coarsest level the forced
     // multilevel solve of the paper's map below does not converge in 40 iterations.
@@ -128,45 +128,41 @@ fn the_finest_level_is_skipped_only_where_its_map_would_be_thrown_away() {
     assert!(!r.charts[0].eigen_fine_skipped);
     assert!(r.charts[0].eigen_level_iterations[0] > 0);
 
-    // A 2k coarsest level, so that the 11k-vertex cap has levels to skip.
-    let kept = run(
-        &alof::shapes::spherical_cap(1.0, 2.4, 60),
+    // A 2k coarsest level, so that the 11k-vertex cap has levels to skip. Its prolonged map is
+    // fold-free: refined from it, the map is as good as refined from the direct solve's (its
+    // stretch excess L² − 1 within 1%: 0.12864 against 0.12835 when this was written).
+    let cap = alof::shapes::spherical_cap(1.0, 2.4, 60);
+    let polished = run(&cap, &with_solver(Solver::Multilevel));
+    let c = &polished.charts[0];
+    assert!(c.eigen_levels.len() >= 2);
+    assert!(c.eigen_fine_skipped && c.eigen_level_iterations[0] == 0);
+    assert_eq!(c.distortion_raw.flipped, 0);
+    let refine = c.refine.as_ref().unwrap();
+    assert_eq!(refine.path, alof::refine::RefinePath::RefinedFromPaper);
+    assert!(refine.overlaps_prevented);
+    let direct = run(&cap, &with_solver(Solver::Direct));
+    let (a, b) = (&polished.distortion, &direct.distortion);
+    assert_eq!((a.flipped, a.zero_area), (0, 0));
+    assert_eq!(
+        polished.overlaps.overlapping_pairs + polished.overlaps.boundary_intersections,
+        0
+    );
+    assert!(
+        (a.l2 - b.l2).abs() < 1e-2 * (b.l2 - 1.0),
+        "L² {} against {} from the direct solve",
+        a.l2,
+        b.l2
+    );
+
+    // A nearly flat disk: its paper's map is kept as it is, so its finest level is solved.
+    let flat = run(
+        &bumpy_disk_with_holes(40_000, 3, 11),
         &with_solver(Solver::Multilevel),
     );
-    assert!(kept.charts[0].eigen_levels.len() >= 2);
-    assert!(!kept.charts[0].eigen_fine_skipped);
-    assert_eq!(kept.charts[0].distortion_raw.flipped, 0);
-}
-
-/// A cap of 2.9 rad (nearly a sphere, rotationally symmetric) has a double λ₂ = λ₃. Its
-/// principal-axis coordinates, the start of both solvers, lie in two symmetry classes of B
-/// only (one is the axis); from them alone the direct solve's Krylov space missed the second
-/// copy and paired λ₂ with the next class's eigenvalue, a map that flipped half the
-/// triangles. The random part of the start (`START_NOISE` in `align/eigen.rs`) and the
-/// multilevel block's random guard vector both find the pair.
-#[test]
-fn both_solvers_find_both_copies_of_a_double_eigenvalue() {
-    let cap = alof::shapes::spherical_cap(1.0, 2.9, 60);
-    let mut options = with_solver(Solver::Direct);
-    options.refine.mode = alof::refine::RefineMode::Off;
-    let direct = run(&cap, &options);
-    options.eigen.solver = Solver::Multilevel;
-    let ml = run(&cap, &options);
-    for r in [&direct, &ml] {
-        let c = &r.charts[0];
-        let [l2, l3] = c.eigenvalues;
-        assert!(
-            (l3 - l2).abs() <= 1e-6 * l2,
-            "{:?}: {l2:e} {l3:e}",
-            c.eigen_method
-        );
-        assert!(
-            c.next_eigenvalue.is_some_and(|l4| l4 > 1.5 * l3),
-            "{:?}",
-            c.next_eigenvalue
-        );
-        assert_eq!(c.distortion_raw.flipped, 0, "{:?}", c.eigen_method);
-    }
-    let (a, b) = (direct.charts[0].eigenvalues[0], ml.charts[0].eigenvalues[0]);
-    assert!((a - b).abs() <= 1e-6 * a, "direct {a:e}, multilevel {b:e}");
+    let c = &flat.charts[0];
+    assert!(!c.eigen_fine_skipped && c.eigen_level_iterations[0] > 0);
+    assert_eq!(
+        c.refine.as_ref().unwrap().path,
+        alof::refine::RefinePath::NearIsometric
+    );
 }

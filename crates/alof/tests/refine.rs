@@ -258,6 +258,7 @@ fn the_scaffold_keeps_a_self_overlapping_ramp_overlap_free() {
             max_iterations: 100,
             tolerance: 1e-5,
             refresh_every: 1,
+            stop_lagged: false,
             newton_below: 1e-2,
             excess_tolerance: 0.0,
             isotropic: false,
@@ -301,6 +302,7 @@ fn the_isotropic_step_reaches_the_coupled_steps_optimum_from_a_near_isometric_st
             max_iterations: 200,
             tolerance: 1e-9,
             refresh_every: 1,
+            stop_lagged: false,
             newton_below: 0.0,
             excess_tolerance: 0.0,
             isotropic,
@@ -330,4 +332,52 @@ fn the_isotropic_step_reaches_the_coupled_steps_optimum_from_a_near_isometric_st
         "{l2_iso} against {l2_coupled}"
     );
     assert!(l2_iso < d0.l2 - 0.01, "{l2_iso} from {}", d0.l2);
+}
+
+/// The refinement of a large chart from the paper's map keeps its first step's weights and
+/// stops on a lagged step (`SlimOptions::stop_lagged`): from a near-isometric start it gets as
+/// close to the optimum as the steps refreshed every third iteration.
+#[test]
+fn frozen_weights_reach_the_refreshed_steps_stretch_from_a_near_isometric_start() {
+    use alof::refine::slim::{SlimOptions, minimize};
+    let mesh = spherical_cap(1.0, 0.9, 24);
+    let start: Vec<[f64; 2]> = mesh.positions.iter().map(|p| [p[0], p[1]]).collect();
+    let d0 = distortion(&mesh.positions, &mesh.triangles, &start, &mesh.triangles);
+    let run = |frozen: bool| {
+        // The options of the refinement from the paper's map (`refine::minimize_and_score`).
+        let options = SlimOptions {
+            energy: Energy::SymmetricDirichlet,
+            max_iterations: 100,
+            tolerance: 1e-6,
+            refresh_every: if frozen { usize::MAX } else { 3 },
+            stop_lagged: frozen,
+            newton_below: 0.0,
+            excess_tolerance: 1e-2,
+            isotropic: true,
+            isotropic_until: 0.0,
+            prevent_overlaps: true,
+            warm: false,
+            deadline: None,
+            resume: false,
+        };
+        let mut uv = start.clone();
+        let outcome = minimize(&mesh.positions, &mesh.triangles, &mut uv, &options).unwrap();
+        let d = distortion(&mesh.positions, &mesh.triangles, &uv, &mesh.triangles);
+        assert_eq!((d.flipped, d.zero_area), (0, 0), "frozen {frozen}");
+        let history = &outcome.energy_history;
+        assert!(history.windows(2).all(|w| w[1] <= w[0]), "{history:?}");
+        eprintln!(
+            "frozen {frozen}: {} iterations, L² {:.6} from {:.6}",
+            outcome.iterations, d.l2, d0.l2
+        );
+        (outcome.iterations, d.l2)
+    };
+    let (_, l2_refreshed) = run(false);
+    let (iterations, l2_frozen) = run(true);
+    assert!(iterations >= 2, "{iterations} iterations");
+    assert!(
+        (l2_frozen - 1.0) < 1.05 * (l2_refreshed - 1.0),
+        "L² {l2_frozen} frozen against {l2_refreshed} refreshed"
+    );
+    assert!(l2_frozen < d0.l2 - 0.01, "{l2_frozen} from {}", d0.l2);
 }

@@ -196,6 +196,7 @@ pub(crate) fn refine_constrained(
             options.tolerance
         },
         refresh_every: 1,
+        stop_lagged: false,
         newton_below: 1e-2,
         excess_tolerance: 0.0,
         // Pins and segments only: the isotropic step. A line's one-row penalty in it is only

@@ -6,6 +6,7 @@
 //! scaled to unit size first ([`unit_scale`]) so that every tolerance acts the same whatever
 //! the input's units.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use faer::sparse::SparseColMat;
@@ -22,7 +23,9 @@ use crate::geom::{norm3, signed_area_uv, sub3, triangle_area_3d};
 use crate::mesh::{Topology, TriMesh};
 use crate::metrics::distortion;
 use crate::metrics::{Distortion, OverlapReport};
-use crate::refine::{RefineMode, RefinePath, RefineReport, refine_chart};
+#[cfg(doc)]
+use crate::refine::refine_chart;
+use crate::refine::{RefineMode, RefinePath, RefineReport, injective, refine_chart_known};
 
 /// A chart's map from [`flatten_chart`].
 #[derive(Debug)]
@@ -223,8 +226,14 @@ pub(crate) fn refine_flat(
         flat.uv.iter_mut().for_each(|p| *p = [p[0] * f, p[1] * f]);
         &unit_mesh
     };
-    let (refine, distortion, overlaps) =
-        refine_and_score(unit, &flat.loops, &mut flat.uv, options, &mut flat.timings)?;
+    let (refine, distortion, overlaps) = refine_and_score(
+        unit,
+        &flat.loops,
+        &mut flat.uv,
+        options,
+        false,
+        &mut flat.timings,
+    )?;
     if f != 1.0 {
         let inv = 1.0 / f;
         flat.uv
@@ -314,7 +323,9 @@ fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result
         .eigen
         .solver
         .multilevel_for(mesh.n_vertices(), &options.eigen);
-    let (spectrum, b, nnz_b, mean_diag_b) = if multilevel {
+    // Whether the start handed to the refinement is known to be globally injective (checked
+    // above where the finest level was skipped for it).
+    let (spectrum, b, nnz_b, mean_diag_b, known_injective) = if multilevel {
         let s = Instant::now();
         let full = assemble_full(&patches, &topo);
         t.assemble = s.elapsed();
@@ -323,9 +334,14 @@ fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result
         let nnz_b = (full.nnz() + n) / 2;
         let mean_diag_b = full.mean_diagonal();
         let attempt = Instant::now();
-        // Where the refinement runs, a paper's map that folds is replaced by a refined Tutte
-        // map: the finest level is not solved when the prolonged coarse map already folds.
-        let folds = |vectors: &[Vec<f64>; 2]| {
+        // Where the refinement runs, the paper's map is only its start, so the finest level is
+        // not solved where the prolonged coarse map already settles what the refinement does:
+        // it folds (a refined Tutte map replaces it), or it is a fold-free and globally
+        // injective start that the refinement will not leave as it is (the refinement polishes
+        // it; on the subdivided meshes of the benchmark its stretch was even lower than the
+        // fine eigenvectors').
+        let start_injective = AtomicBool::new(false);
+        let skip_fine = |vectors: &[Vec<f64>; 2]| {
             let mut uv: Vec<[f64; 2]> = vectors[0]
                 .iter()
                 .zip(&vectors[1])
@@ -337,7 +353,23 @@ fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result
                 .iter()
                 .filter(|t| signed_area_uv(t.map(|v| uv[v as usize])) < 0.0)
                 .count();
-            flipped as f64 > FOLDED_SKIP_FRACTION * mesh.n_triangles() as f64
+            if flipped as f64 > FOLDED_SKIP_FRACTION * mesh.n_triangles() as f64 {
+                return true;
+            }
+            if flipped > 0 {
+                return false;
+            }
+            // Not where the refinement would leave the map as it is (`RefinePath::NearIsometric`):
+            // there the fine eigenvectors are the output.
+            let d = distortion(&mesh.positions, &mesh.triangles, &uv, &mesh.triangles);
+            let refined = d.l2 > options.refine.skip_below_l2
+                || d.linf > options.refine.skip_below_linf
+                || options.refine.mode == RefineMode::Always;
+            let start = d.zero_area == 0
+                && refined
+                && (!options.refine.prevent_overlaps || injective(&uv, &mesh.triangles));
+            start_injective.store(start && options.refine.prevent_overlaps, Ordering::Relaxed);
+            start
         };
         // Not where the refinement may untangle the paper's map (the seam policy's last
         // attempt, `CutMode::Off`): that needs the fine map itself.
@@ -350,16 +382,20 @@ fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result
             &start,
             &options.eigen,
             &options.eigen.multilevel,
-            refining.then_some(&folds as SkipFine<'_>),
+            refining.then_some(&skip_fine as SkipFine<'_>),
         );
         drop(topo);
         match solved {
-            Ok(spectrum) => (
-                spectrum,
-                keep_b.then(|| full.to_lower()),
-                nnz_b,
-                mean_diag_b,
-            ),
+            Ok(spectrum) => {
+                let known = spectrum.fine_skipped && start_injective.load(Ordering::Relaxed);
+                (
+                    spectrum,
+                    keep_b.then(|| full.to_lower()),
+                    nnz_b,
+                    mean_diag_b,
+                    known,
+                )
+            }
             // Auto falls back to the direct solve where the multilevel iteration does not
             // reach its tolerance (strongly curved charts) or fails numerically; the failed
             // attempt's time is counted in the eigen stage.
@@ -371,7 +407,7 @@ fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result
                     smallest_nonconstant(&mut b, &start, Some(&mesh.positions), &options.eigen)?;
                 spectrum.multilevel_fell_back = true;
                 spectrum.time_iterate += spent;
-                (spectrum, keep_b.then_some(b), nnz_b, mean_diag_b)
+                (spectrum, keep_b.then_some(b), nnz_b, mean_diag_b, false)
             }
             Err(e) => return Err(e),
         }
@@ -385,7 +421,7 @@ fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result
         let nnz_b = b.val().len();
         let mean_diag_b = crate::align::sparse::mean_diagonal(&b);
         let spectrum = smallest_nonconstant(&mut b, &start, Some(&mesh.positions), &options.eigen)?;
-        (spectrum, keep_b.then_some(b), nnz_b, mean_diag_b)
+        (spectrum, keep_b.then_some(b), nnz_b, mean_diag_b, false)
     };
     t.symbolic = spectrum.time_symbolic;
     t.numeric = spectrum.time_numeric;
@@ -404,7 +440,8 @@ fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result
     let s = Instant::now();
     let distortion_raw = distortion(&mesh.positions, &mesh.triangles, &raw_uv, &mesh.triangles);
     t.metrics += s.elapsed();
-    let (refine, dist, overlaps) = refine_and_score(mesh, &loops, &mut uv, options, &mut t)?;
+    let (refine, dist, overlaps) =
+        refine_and_score(mesh, &loops, &mut uv, options, known_injective, &mut t)?;
     let report = ChartReport {
         component: 0,
         cut: None,
@@ -447,24 +484,26 @@ fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result
 
 /// The refinement of a chart's map `uv` (in place; [`refine_chart`] with `options.refine`;
 /// none with `options.raw`), then its distortion and overlaps; their times are added to `t`
-/// (refine, metrics).
+/// (refine, metrics). `known_injective`: the caller checked that `uv` is globally injective.
 fn refine_and_score(
     mesh: &TriMesh,
     loops: &[Vec<u32>],
     uv: &mut Vec<[f64; 2]>,
     options: &Options,
+    known_injective: bool,
     t: &mut Timings,
 ) -> Result<(Option<RefineReport>, Distortion, OverlapReport), Error> {
     let s = Instant::now();
     let refine = if options.raw {
         None
     } else {
-        Some(refine_chart(
+        Some(refine_chart_known(
             &mesh.positions,
             &mesh.triangles,
             loops,
             uv,
             &options.refine,
+            known_injective,
         )?)
     };
     t.refine += s.elapsed();

@@ -44,6 +44,13 @@ use crate::metrics::{Distortion, distortion};
 /// cheap and the gain was mixed (docs/method.md, "The refinement's parameters").
 pub const ISOTROPIC_OPENING_FROM: usize = 50_000;
 
+/// Vertex count from which the refinement from the paper's fold-free map keeps the weights
+/// W_f of its first step throughout ([`slim::SlimOptions::refresh_every`] unbounded) and stops
+/// on a lagged step's small gain ([`slim::SlimOptions::stop_lagged`]): near an isometry the
+/// weights barely change, and there a refactorization costs 5–6 lagged steps
+/// (docs/method.md, "The refinement's parameters").
+pub const FROZEN_WEIGHTS_FROM: usize = 250_000;
+
 /// The isotropic opening ends once a step gains less than this fraction of the energy.
 pub const ISOTROPIC_OPENING_UNTIL: f64 = 0.03;
 
@@ -180,12 +187,33 @@ pub fn refine_chart(
     uv: &mut Vec<[f64; 2]>,
     options: &RefineOptions,
 ) -> Result<RefineReport, Error> {
+    refine_chart_known(positions, triangles, loops, uv, options, false)
+}
+
+/// [`refine_chart`], where `known_injective` says that the caller found `uv` globally
+/// injective already ([`injective`]: the check is not repeated).
+pub(crate) fn refine_chart_known(
+    positions: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    loops: &[Vec<u32>],
+    uv: &mut Vec<[f64; 2]>,
+    options: &RefineOptions,
+    known_injective: bool,
+) -> Result<RefineReport, Error> {
     let before = distortion(positions, triangles, uv, triangles);
     let mut report = RefineReport::empty(before);
     if options.mode == RefineMode::Off {
         return Ok(report);
     }
-    if let Err(e) = refine_into(positions, triangles, loops, uv, options, &mut report) {
+    if let Err(e) = refine_into(
+        positions,
+        triangles,
+        loops,
+        uv,
+        options,
+        known_injective,
+        &mut report,
+    ) {
         report.path = RefinePath::Failed;
         report.failure = Some(e.to_string());
         report.overlaps_prevented = false;
@@ -199,12 +227,14 @@ fn refine_into(
     loops: &[Vec<u32>],
     uv: &mut Vec<[f64; 2]>,
     options: &RefineOptions,
+    known_injective: bool,
     report: &mut RefineReport,
 ) -> Result<(), Error> {
     let paper_valid = report.before.flipped == 0 && report.before.zero_area == 0;
     // A fold-free paper map that overlaps itself cannot be the start of an overlap-free
     // refinement: it takes the Tutte path like a folded one.
-    let paper_start = paper_valid && (!options.prevent_overlaps || injective(uv, triangles));
+    let paper_start =
+        paper_valid && (!options.prevent_overlaps || known_injective || injective(uv, triangles));
     if paper_start
         && options.mode == RefineMode::Auto
         && report.before.l2 <= options.skip_below_l2
@@ -354,6 +384,7 @@ fn minimize_and_score(
     known_injective: Option<bool>,
     report: &mut RefineReport,
 ) -> Result<Distortion, Error> {
+    let frozen = from_paper && positions.len() >= FROZEN_WEIGHTS_FROM;
     let slim_options = slim::SlimOptions {
         // ARAP is no barrier: from a Tutte start only the line search holds it off inversion,
         // and it stalls near-collapsed. The folded case therefore always uses the symmetric
@@ -371,7 +402,14 @@ fn minimize_and_score(
         } else {
             options.tolerance
         },
-        refresh_every: if from_paper { 3 } else { 1 },
+        // Lagged steps from the paper's map: refactored every 3rd step, or never on a large
+        // chart (`FROZEN_WEIGHTS_FROM`), whose lagged steps are trusted to stop it too.
+        refresh_every: match (from_paper, frozen) {
+            (false, _) => 1,
+            (true, false) => 3,
+            (true, true) => usize::MAX,
+        },
+        stop_lagged: frozen,
         // SLIM then projected Newton from our own far starts; see `SlimOptions::newton_below`.
         newton_below: if from_paper { 0.0 } else { 1e-2 },
         // Near an isometry the relative test above asks for steps that gain a tiny part of

@@ -45,17 +45,43 @@ const FRAME_SCALE: f64 = 3.0;
 /// The chart's boundary as directed edges (a, b) with the chart on their left: the edges of
 /// `triangles` (counter-clockwise in UV) whose reverse edge is in no triangle.
 pub fn boundary_edges(triangles: &[[u32; 3]]) -> Vec<[u32; 2]> {
-    let mut edges: Vec<(u32, u32)> = triangles
+    // The directed edges grouped by their first vertex (a counting sort: O(T), no comparison
+    // sort), so that the reverse of (a, b) is looked up among b's few outgoing edges.
+    let n = triangles
         .iter()
-        .flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3])))
-        .collect();
-    edges.sort_unstable();
-    let has = |e: (u32, u32)| edges.binary_search(&e).is_ok();
+        .flatten()
+        .max()
+        .map_or(0, |&v| v as usize + 1);
+    let mut start = vec![0u32; n + 1];
+    for t in triangles {
+        for &a in t {
+            start[a as usize + 1] += 1;
+        }
+    }
+    for v in 0..n {
+        start[v + 1] += start[v];
+    }
+    let mut fill = start.clone();
+    let mut heads = vec![0u32; 3 * triangles.len()];
+    for t in triangles {
+        for k in 0..3 {
+            let a = t[k] as usize;
+            heads[fill[a] as usize] = t[(k + 1) % 3];
+            fill[a] += 1;
+        }
+    }
+    let out = |a: u32| &heads[start[a as usize] as usize..start[a as usize + 1] as usize];
+    let mut edges = Vec::new();
+    for a in 0..n as u32 {
+        let mut from_a: Vec<u32> = out(a)
+            .iter()
+            .copied()
+            .filter(|&b| !out(b).contains(&a))
+            .collect();
+        from_a.sort_unstable();
+        edges.extend(from_a.into_iter().map(|b| [a, b]));
+    }
     edges
-        .iter()
-        .filter(|&&(a, b)| !has((b, a)))
-        .map(|&(a, b)| [a, b])
-        .collect()
 }
 
 /// A scaffold built around a chart's current map.

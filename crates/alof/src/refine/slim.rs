@@ -88,6 +88,13 @@ pub struct SlimOptions {
     /// the optimum (the paper's fold-free map), not from a far start (measurements in
     /// docs/method.md, "The refinement's parameters").
     pub refresh_every: usize,
+    /// A lagged step (one solved with the factor of an earlier refresh) that gains less than
+    /// `tolerance` or `excess_tolerance` ends the minimisation too; otherwise it only makes the
+    /// next step refresh, and a refreshed step must confirm the stop. For starts where the
+    /// weights W_f barely change, so that lagged steps gain as much as refreshed ones, and a
+    /// refactorization costs many solves: the paper's fold-free map on a large chart (measured
+    /// in docs/method.md, "The refinement's parameters").
+    pub stop_lagged: bool,
     /// Switch to projected Newton steps (symmetric Dirichlet only) once a refreshed SLIM step
     /// lowers the energy by less than this fraction; 0 = never (plain SLIM). Newton iterations
     /// always refactor. Used from a Tutte start, where it saves SLIM's slow final iterations;
@@ -1094,8 +1101,9 @@ pub(crate) fn minimize_with_targets_cached(
             continue;
         }
         if decrease < options.tolerance || small_gain {
-            // A step with stale weights may just be poor: stop only on a fresh one.
-            if refreshed {
+            // A step with stale weights may just be poor: stop only on a fresh one (unless
+            // lagged steps are trusted).
+            if refreshed || options.stop_lagged {
                 converged = true;
                 break;
             }
