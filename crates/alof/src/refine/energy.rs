@@ -248,23 +248,42 @@ pub fn rotation(angle: f64) -> [[f64; 2]; 2] {
 /// w_i² = (1 + σ_i)(1 + σ_i²) / σ_i³ (its limit 4 at σ = 1), for ARAP w = 1 — so that
 /// ‖W (J − R)‖² is the energy's quadratic proxy at J (Rabinovich et al. 2017, §4).
 pub fn local_step(energy: Energy, j: [[f64; 2]; 2]) -> ([[f64; 2]; 2], [[f64; 2]; 2]) {
-    let s = svd2(j);
-    let r = rotation(s.u_angle - s.v_angle);
+    // `svd2`'s construction without its angles: with e, f, g, h as there, R = U Vᵀ is the
+    // rotation by a₂ = atan2(h, e), and U diag(w₁, w₂) Uᵀ = w̄ I + δ [[cos 2θ, sin 2θ],
+    // [sin 2θ, −cos 2θ]] with w̄, δ = (w₁ ± w₂)/2 and 2θ = a₁ + a₂, a₁ = atan2(g, f): the unit
+    // vectors (e, h)/q and (f, g)/r and their complex product give the cosines and sines.
+    let e = 0.5 * (j[0][0] + j[1][1]);
+    let f = 0.5 * (j[0][0] - j[1][1]);
+    let g = 0.5 * (j[1][0] + j[0][1]);
+    let h = 0.5 * (j[1][0] - j[0][1]);
+    let q = (e * e + h * h).sqrt();
+    let r = (f * f + g * g).sqrt();
+    // atan2(0, 0) = 0: the direction of a zero vector is angle 0.
+    let unit = |x: f64, y: f64, len: f64| {
+        if len > 0.0 {
+            [x / len, y / len]
+        } else {
+            [1.0, 0.0]
+        }
+    };
+    let [c2, s2] = unit(e, h, q);
+    let [c1, s1] = unit(f, g, r);
+    let rot = [[c2, -s2], [s2, c2]];
+    let sigma = [q + r, q - r];
     let w = match energy {
         Energy::Arap => [1.0, 1.0],
-        Energy::SymmetricDirichlet => s.sigma.map(|x| {
+        Energy::SymmetricDirichlet => sigma.map(|x| {
             let x = x.max(1e-8);
             ((1.0 + x) * (1.0 + x * x) / (x * x * x)).sqrt()
         }),
     };
-    let u = rotation(s.u_angle);
-    let mut wm = [[0.0; 2]; 2];
-    for a in 0..2 {
-        for b in 0..2 {
-            wm[a][b] = u[a][0] * w[0] * u[b][0] + u[a][1] * w[1] * u[b][1];
-        }
-    }
-    (r, wm)
+    let (cos2t, sin2t) = (c1 * c2 - s1 * s2, s1 * c2 + c1 * s2);
+    let (mean, half) = (0.5 * (w[0] + w[1]), 0.5 * (w[0] - w[1]));
+    let wm = [
+        [mean + half * cos2t, half * sin2t],
+        [half * sin2t, mean - half * cos2t],
+    ];
+    (rot, wm)
 }
 
 /// One eigen-pair (λ, E) of a 2×2-Jacobian Hessian: eigenvalue and unit eigen-matrix.
@@ -390,6 +409,51 @@ mod tests {
         // Mirrored: infinite symmetric Dirichlet energy.
         let mirrored = q.map(|a| [-a[0], a[1]]);
         assert!(density(Energy::SymmetricDirichlet, frames.jacobian(0, mirrored)).is_infinite());
+    }
+
+    /// The angle-free local step equals the construction from `svd2`'s angles.
+    #[test]
+    fn local_step_equals_its_construction_from_the_svd_angles() {
+        let by_angles = |energy: Energy, j: [[f64; 2]; 2]| {
+            let s = svd2(j);
+            let w = match energy {
+                Energy::Arap => [1.0, 1.0],
+                Energy::SymmetricDirichlet => s.sigma.map(|x| {
+                    let x = x.max(1e-8);
+                    ((1.0 + x) * (1.0 + x * x) / (x * x * x)).sqrt()
+                }),
+            };
+            let u = rotation(s.u_angle);
+            let wm: [[f64; 2]; 2] = std::array::from_fn(|a| {
+                std::array::from_fn(|b| u[a][0] * w[0] * u[b][0] + u[a][1] * w[1] * u[b][1])
+            });
+            (rotation(s.u_angle - s.v_angle), wm)
+        };
+        let mut rng = crate::rng::SplitMix64::new(7);
+        let mut cases = vec![
+            [[1.0, 0.0], [0.0, 1.0]],
+            [[2.0, 0.0], [0.0, 2.0]],
+            [[0.3, -1.2], [1.2, 0.3]],
+            [[1.0, 2.0], [3.0, -4.0]],
+            [[1e-9, 0.0], [0.0, 3.0]],
+        ];
+        cases.extend(
+            (0..2000)
+                .map(|_| std::array::from_fn(|_| std::array::from_fn(|_| 2.0 * rng.symmetric()))),
+        );
+        for j in cases {
+            for energy in [Energy::SymmetricDirichlet, Energy::Arap] {
+                let (r, w) = local_step(energy, j);
+                let (r0, w0) = by_angles(energy, j);
+                let scale = w0.iter().flatten().fold(1.0f64, |m, x| m.max(x.abs()));
+                for a in 0..2 {
+                    for b in 0..2 {
+                        assert!((r[a][b] - r0[a][b]).abs() < 1e-12, "R of {j:?}");
+                        assert!((w[a][b] - w0[a][b]).abs() < 1e-12 * scale, "W of {j:?}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]
