@@ -168,7 +168,7 @@ impl StepCache {
         let mut held = self.0.lock().unwrap_or_else(|e| e.into_inner());
         let fits = held.as_ref().is_some_and(|g| {
             g.system.n == n
-                && g.system.slots.len() == n_triangles
+                && g.system.slots.len() == n_triangles * g.system.stride()
                 && g.system.isotropic == isotropic
         });
         if fits { held.take() } else { None }
@@ -264,9 +264,10 @@ struct System {
     n: usize,
     isotropic: bool,
     matrix: SparseColMat<u32, f64>,
-    /// Per triangle, value slot of local pair (p, q) (p, q over [u_a, u_b, u_c, v_a, v_b, v_c]),
-    /// or u32::MAX where that pair lies in the upper triangle.
-    slots: Vec<[u32; 36]>,
+    /// Per triangle, value slot of local pair (p, q) (p, q over [u_a, u_b, u_c, v_a, v_b, v_c],
+    /// at p·6 + q; isotropic: over [a, b, c], at p·3 + q), or u32::MAX where that pair lies in
+    /// the upper triangle: [`System::stride`] slots per triangle, one after the other.
+    slots: Vec<u32>,
     diagonal: Vec<usize>,
     /// W_f of the last refresh.
     weights: Vec<[[f64; 2]; 2]>,
@@ -280,6 +281,11 @@ fn dofs(t: [u32; 3], n: usize) -> [u32; 6] {
 }
 
 impl System {
+    /// Slots per triangle in [`System::slots`].
+    fn stride(&self) -> usize {
+        if self.isotropic { 9 } else { 36 }
+    }
+
     fn new(n: usize, triangles: &[[u32; 3]], isotropic: bool) -> System {
         // Vertex adjacency (with self), sorted: per vertex, the corners of its triangles.
         let around = crate::mesh::VertexTriangles::of_triangles(n, triangles);
@@ -320,12 +326,13 @@ impl System {
         let matrix = SparseColMat::new(symbolic, vec![0.0; nnz]);
         let cp = matrix.symbolic().col_ptr();
         let ri = matrix.symbolic().row_idx();
-        let slots = triangles
-            .par_iter()
-            .map(|&t| {
+        let k = if isotropic { 3 } else { 6 };
+        let mut slots = vec![u32::MAX; k * k * triangles.len()];
+        slots
+            .par_chunks_mut(k * k)
+            .zip(triangles.par_iter())
+            .for_each(|(s, &t)| {
                 let d = dofs(t, n);
-                let mut s = [u32::MAX; 36];
-                let k = if isotropic { 3 } else { 6 };
                 for p in 0..k {
                     for q in 0..k {
                         let (row, col) = (d[p], d[q] as usize);
@@ -338,9 +345,7 @@ impl System {
                         }
                     }
                 }
-                s
-            })
-            .collect();
+            });
         let diagonal = diagonal_positions(&matrix);
         System {
             n,
@@ -434,12 +439,13 @@ impl System {
             Some(out)
         };
         let n = self.n;
+        let stride = self.stride();
         let (slots, weights) = (&self.slots, &mut self.weights);
         let vals = self.matrix.val_mut();
         for_each_local(triangles.len(), local, |f, l| {
             if refresh {
                 weights[f] = l.weight;
-                scatter(vals, &slots[f], &l.matrix);
+                scatter(vals, &slots[f * stride..(f + 1) * stride], &l.matrix);
             }
             let d = dofs(triangles[f], n);
             for p in 0..6 {
@@ -509,10 +515,11 @@ impl System {
             Some(out)
         };
         let n = self.n;
+        let stride = self.stride();
         let slots = &self.slots;
         let vals = self.matrix.val_mut();
         for_each_local(triangles.len(), local, |f, l| {
-            scatter(vals, &slots[f], &l.matrix);
+            scatter(vals, &slots[f * stride..(f + 1) * stride], &l.matrix);
             let d = dofs(triangles[f], n);
             for p in 0..6 {
                 rhs[d[p] as usize] += l.rhs[p];
@@ -651,9 +658,10 @@ fn for_each_local(
     }
 }
 
-/// Adds a triangle's local 6×6 matrix into the stored lower triangle (`slots` as in
-/// [`System::slots`]; upper-triangle pairs are skipped).
-fn scatter(vals: &mut [f64], slots: &[u32; 36], local: &[f64; 36]) {
+/// Adds a triangle's local 6×6 matrix (isotropic: 3×3, its first 9 values) into the stored
+/// lower triangle (`slots`: the triangle's slots in [`System::slots`]; upper-triangle pairs are
+/// skipped).
+fn scatter(vals: &mut [f64], slots: &[u32], local: &[f64; 36]) {
     for (&slot, &v) in slots.iter().zip(local) {
         if slot != u32::MAX {
             vals[slot as usize] += v;
