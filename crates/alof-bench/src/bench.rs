@@ -519,7 +519,9 @@ fn markdown(results: &[CaseResult]) -> String {
          and `nnz(L)` the coarsest factor's values. `eigen path` says which solver gave the \
          eigenvectors: `multilevel`, `direct` (shift-invert Lanczos), `dense`, or \
          `multilevel→direct (fell back)` where the multilevel solve did not converge and the \
-         direct one ran (its time included). Rows `MESH, Loop ×K` and `MESH, midpoint ×K` are \
+         direct one ran (its time included); `multilevel, finest level skipped (folds)` or \
+         `(refined)` where the refinement replaced the paper's map, so that the finest level \
+         was not solved (there `flipped by §3` counts the prolonged coarse map's flips). Rows `MESH, Loop ×K` and `MESH, midpoint ×K` are \
          that shared mesh, cleaned, subdivided K times (Loop's scheme, or 1-to-4 midpoint \
          splits: the same surface, finer); reading, cleaning and subdividing are not timed.\n",
         machine()
