@@ -508,7 +508,8 @@ fn markdown(results: &[CaseResult]) -> String {
         "Written by `alof-bench bench` (release build) on {}. In-process times of the whole pipeline with \
          the default options (aspect correction and fold-free refinement on), file reading \
          excluded; the median of `runs` repetitions; `§3 only` = total minus the refinement, \
-         i.e. the paper's method alone. Peak = the benchmark process's peak resident memory \
+         i.e. the paper's method alone (without its finest eigen level where that was \
+         skipped, see `eigen path`). Peak = the benchmark process's peak resident memory \
          (VmHWM), mesh included. L² / L∞ are Sander's stretch of the output (area-normalised, \
          ideal 1); `flipped` counts the output's triangles with negative UV area, `flipped by \
          §3` those of the paper's map before refinement: the paper's method folds on strongly \

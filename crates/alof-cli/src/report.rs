@@ -713,7 +713,14 @@ impl Report {
         } else if !self.raw && self.charts.len() == 1 {
             let chart = &self.charts[0];
             if let Some(r) = &chart.refine {
-                let _ = writeln!(s, "  paper map  {}", line(&r.before));
+                // Where the finest eigen level was skipped, the refinement started from the
+                // prolonged coarse map.
+                let start = if chart.eigen_fine_skipped {
+                    "coarse map"
+                } else {
+                    "paper map "
+                };
+                let _ = writeln!(s, "  {start} {}", line(&r.before));
                 let energy = match (r.energy_start, r.energy_end) {
                     (Some(a), Some(b)) => format!(", energy per area {a:.6e} -> {b:.6e}"),
                     _ => String::new(),

@@ -101,8 +101,8 @@ fn auto_picks_the_solver_by_chart_size() {
 /// its finest level where the prolonged coarse map settles what the refinement does: it folds
 /// (`bun_zipper.ply`, whose paper's map flips about half its triangles uncut, a third after its
 /// seams: a refined Tutte map replaces it), or it is a fold-free, injective start that the
-/// refinement polishes (a cap of 2.4 rad). Not where the paper's map is asked for
-/// (`RefineMode::Off`), nor where the refinement would keep it as it is (a nearly flat disk).
+/// refinement polishes (the next test). Not where the paper's map is asked for
+/// (`RefineMode::Off`).
 #[test]
 #[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
 fn the_finest_level_is_skipped_only_where_the_refinement_replaces_its_map() {
@@ -127,7 +127,13 @@ fn the_finest_level_is_skipped_only_where_the_refinement_replaces_its_map() {
     let r = parameterize(&raw, &paper).unwrap();
     assert!(!r.charts[0].eigen_fine_skipped);
     assert!(r.charts[0].eigen_level_iterations[0] > 0);
+}
 
+/// The fold-free half of the test above, without shared meshes: a cap of 2.4 rad, whose
+/// prolonged map is a fold-free start, skips the finest level and is refined from it; a nearly
+/// flat disk, whose paper's map the refinement keeps as it is, does not skip it.
+#[test]
+fn the_finest_level_is_skipped_where_the_refinement_polishes_the_coarse_map() {
     // A 2k coarsest level, so that the 11k-vertex cap has levels to skip. Its prolonged map is
     // fold-free: refined from it, the map is as good as refined from the direct solve's (its
     // stretch excess L² − 1 within 1%: 0.12864 against 0.12835 when this was written).
@@ -154,6 +160,14 @@ fn the_finest_level_is_skipped_only_where_the_refinement_replaces_its_map() {
         b.l2
     );
 
+    // With ARAP, `Auto` may keep the start (judged by the symmetric Dirichlet energy): the
+    // finest level is solved.
+    let mut arap = with_solver(Solver::Multilevel);
+    arap.refine.energy = alof::refine::Energy::Arap;
+    let kept = run(&cap, &arap);
+    assert!(!kept.charts[0].eigen_fine_skipped);
+    assert!(kept.charts[0].eigen_level_iterations[0] > 0);
+
     // A nearly flat disk: its paper's map is kept as it is, so its finest level is solved.
     let flat = run(
         &bumpy_disk_with_holes(40_000, 3, 11),
@@ -165,4 +179,37 @@ fn the_finest_level_is_skipped_only_where_the_refinement_replaces_its_map() {
         c.refine.as_ref().unwrap().path,
         alof::refine::RefinePath::NearIsometric
     );
+}
+
+/// A cap of 2.9 rad (nearly a sphere, rotationally symmetric) has a double λ₂ = λ₃. Its
+/// principal-axis coordinates, the start of both solvers, lie in two symmetry classes of B
+/// only (one is the axis); from them alone the direct solve's Krylov space missed the second
+/// copy and paired λ₂ with the next class's eigenvalue, a map that flipped half the
+/// triangles. The random part of the start (`START_NOISE` in `align/eigen.rs`) and the
+/// multilevel block's random guard vector both find the pair.
+#[test]
+fn both_solvers_find_both_copies_of_a_double_eigenvalue() {
+    let cap = alof::shapes::spherical_cap(1.0, 2.9, 60);
+    let mut options = with_solver(Solver::Direct);
+    options.refine.mode = alof::refine::RefineMode::Off;
+    let direct = run(&cap, &options);
+    options.eigen.solver = Solver::Multilevel;
+    let ml = run(&cap, &options);
+    for r in [&direct, &ml] {
+        let c = &r.charts[0];
+        let [l2, l3] = c.eigenvalues;
+        assert!(
+            (l3 - l2).abs() <= 1e-6 * l2,
+            "{:?}: {l2:e} {l3:e}",
+            c.eigen_method
+        );
+        assert!(
+            c.next_eigenvalue.is_some_and(|l4| l4 > 1.5 * l3),
+            "{:?}",
+            c.next_eigenvalue
+        );
+        assert_eq!(c.distortion_raw.flipped, 0, "{:?}", c.eigen_method);
+    }
+    let (a, b) = (direct.charts[0].eigenvalues[0], ml.charts[0].eigenvalues[0]);
+    assert!((a - b).abs() <= 1e-6 * a, "direct {a:e}, multilevel {b:e}");
 }

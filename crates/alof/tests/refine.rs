@@ -370,6 +370,7 @@ fn frozen_weights_reach_the_refreshed_steps_stretch_from_a_near_isometric_start(
             "frozen {frozen}: {} iterations, L² {:.6} from {:.6}",
             outcome.iterations, d.l2, d0.l2
         );
+        assert!(outcome.converged, "frozen {frozen}");
         (outcome.iterations, d.l2)
     };
     let (_, l2_refreshed) = run(false);

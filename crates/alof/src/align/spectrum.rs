@@ -130,9 +130,10 @@ pub struct Spectrum {
     /// solve ran and these figures are its).
     pub multilevel_fell_back: bool,
     /// Whether the multilevel solve stopped before its finest level because the caller's test
-    /// found the map of the prolonged coarse eigenvectors not worth finishing (it folds, so
-    /// the paper's map would be replaced anyway): `vectors`, `eigenvalues` and `residuals`
-    /// are then the prolonged vectors' on the fine B.
+    /// found the map of the prolonged coarse eigenvectors not worth finishing (the pipeline's:
+    /// it folds, or it is a start as good for the refinement that replaces the paper's map
+    /// anyway): `vectors`, `eigenvalues` and `residuals` are then the prolonged vectors' on the
+    /// fine B.
     pub fine_skipped: bool,
 }
 

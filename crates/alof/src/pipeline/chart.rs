@@ -25,7 +25,7 @@ use crate::metrics::distortion;
 use crate::metrics::{Distortion, OverlapReport};
 #[cfg(doc)]
 use crate::refine::refine_chart;
-use crate::refine::{RefineMode, RefinePath, RefineReport, injective, refine_chart_known};
+use crate::refine::{Energy, RefineMode, RefinePath, RefineReport, injective, refine_chart_known};
 
 /// A chart's map from [`flatten_chart`].
 #[derive(Debug)]
@@ -204,11 +204,12 @@ pub(crate) fn flatten_chart(
 /// atlas, whose stretch test is that paper map.
 ///
 /// Two differences from [`flatten_chart`] with the refinement on: the multilevel eigen solve
-/// of the map given always solved its finest level (with the refinement off it does not skip
-/// it where the coarse map folds, so a chart the coarse level would have sent to the Tutte
-/// start is refined from its fine paper map when that map is fold-free, and its report says
-/// the fine level was solved); and the refinement starts from the map after its half turn,
-/// equal to the unturned start's result only up to rounding.
+/// of the map given always solved its finest level (with the refinement off it skips it
+/// neither where the coarse map folds, so a chart the coarse level would have sent to the
+/// Tutte start is refined from its fine paper map when that map is fold-free, nor where the
+/// coarse map is itself a fold-free start, which is refined from the fine map instead; its
+/// report says the fine level was solved); and the refinement starts from the map after its
+/// half turn, equal to the unturned start's result only up to rounding.
 pub(crate) fn refine_flat(
     mesh: &TriMesh,
     mut flat: FlatChart,
@@ -324,7 +325,7 @@ fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result
         .solver
         .multilevel_for(mesh.n_vertices(), &options.eigen);
     // Whether the start handed to the refinement is known to be globally injective (checked
-    // above where the finest level was skipped for it).
+    // by `skip_fine` below, where the finest level was skipped for it).
     let (spectrum, b, nnz_b, mean_diag_b, known_injective) = if multilevel {
         let s = Instant::now();
         let full = assemble_full(&patches, &topo);
@@ -359,12 +360,20 @@ fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result
             if flipped > 0 {
                 return false;
             }
-            // Not where the refinement would leave the map as it is (`RefinePath::NearIsometric`):
-            // there the fine eigenvectors are the output.
+            // Not where the refinement would leave the map as it is, so that the fine
+            // eigenvectors would be the output: a map within its skip bounds
+            // (`RefinePath::NearIsometric`), or one refined with ARAP, which `Auto` keeps
+            // where the refined map's symmetric Dirichlet energy is higher
+            // (`RefinePath::PaperKept`). A refinement that fails keeps the prolonged map.
             let d = distortion(&mesh.positions, &mesh.triangles, &uv, &mesh.triangles);
-            let refined = d.l2 > options.refine.skip_below_l2
-                || d.linf > options.refine.skip_below_linf
-                || options.refine.mode == RefineMode::Always;
+            let refined = match options.refine.mode {
+                RefineMode::Always => true,
+                _ => {
+                    options.refine.energy == Energy::SymmetricDirichlet
+                        && (d.l2 > options.refine.skip_below_l2
+                            || d.linf > options.refine.skip_below_linf)
+                }
+            };
             let start = d.zero_area == 0
                 && refined
                 && (!options.refine.prevent_overlaps || injective(&uv, &mesh.triangles));

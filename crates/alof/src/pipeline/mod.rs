@@ -213,11 +213,14 @@ pub struct ChartReport {
     pub eigen_level_iterations: Vec<usize>,
     /// Whether the multilevel solve did not converge and the direct one ran instead.
     pub eigen_fell_back: bool,
-    /// Whether the multilevel solve stopped before its finest level: the map of the coarse
+    /// Whether the multilevel solve stopped before its finest level, where the refinement
+    /// replaces the paper's map (only where it does not untangle it): the map of the coarse
     /// eigenvectors prolonged to the chart flipped more than a quarter of the triangles, so the
-    /// refinement would start from a Tutte map anyway (only where it does not untangle the
-    /// paper's map). The paper's map, λ₂, λ₃ and the residuals are then the prolonged ones';
-    /// there is no next eigenvalue or subspace estimate.
+    /// refinement starts from a Tutte map, or it is a fold-free, globally injective start that
+    /// the refinement does not keep as it is (`distortion_raw.flipped` is then 0), so the
+    /// refinement starts from it. The paper's map (`distortion_raw`, the refinement's
+    /// `before`), λ₂, λ₃ and the residuals are then the prolonged ones'; there is no next
+    /// eigenvalue or subspace estimate.
     pub eigen_fine_skipped: bool,
     /// The multilevel solve's estimated subspace angle (`None` for the direct paths).
     pub eigen_subspace_estimate: Option<f64>,

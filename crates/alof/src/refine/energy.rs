@@ -256,8 +256,8 @@ pub fn local_step(energy: Energy, j: [[f64; 2]; 2]) -> ([[f64; 2]; 2], [[f64; 2]
     let f = 0.5 * (j[0][0] - j[1][1]);
     let g = 0.5 * (j[1][0] + j[0][1]);
     let h = 0.5 * (j[1][0] - j[0][1]);
-    let q = (e * e + h * h).sqrt();
-    let r = (f * f + g * g).sqrt();
+    let q = e.hypot(h);
+    let r = f.hypot(g);
     // atan2(0, 0) = 0: the direction of a zero vector is angle 0.
     let unit = |x: f64, y: f64, len: f64| {
         if len > 0.0 {
@@ -436,6 +436,8 @@ mod tests {
             [[0.3, -1.2], [1.2, 0.3]],
             [[1.0, 2.0], [3.0, -4.0]],
             [[1e-9, 0.0], [0.0, 3.0]],
+            // q = 0: e = h = 0.
+            [[1.0, 0.0], [0.0, -1.0]],
         ];
         cases.extend(
             (0..2000)

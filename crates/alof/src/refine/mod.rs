@@ -151,7 +151,8 @@ pub struct RefineReport {
     pub iterations: usize,
     /// Energy per unit area at the start and after each iteration.
     pub energy_history: Vec<f64>,
-    /// Distortion of the paper's map (the input to the refinement).
+    /// Distortion of the paper's map (the input to the refinement; the prolonged coarse
+    /// map's where the multilevel solve skipped its finest level).
     pub before: Distortion,
     /// Why the refinement failed, for [`RefinePath::Failed`].
     pub failure: Option<String>,

@@ -45,8 +45,9 @@ const FRAME_SCALE: f64 = 3.0;
 /// The chart's boundary as directed edges (a, b) with the chart on their left: the edges of
 /// `triangles` (counter-clockwise in UV) whose reverse edge is in no triangle.
 pub fn boundary_edges(triangles: &[[u32; 3]]) -> Vec<[u32; 2]> {
-    // The directed edges grouped by their first vertex (a counting sort: O(T), no comparison
-    // sort), so that the reverse of (a, b) is looked up among b's few outgoing edges.
+    // The directed edges grouped by their first vertex (a counting sort), each group sorted, so
+    // that the reverse of (a, b) is a binary search among b's outgoing edges: O(T log d) for
+    // vertex degrees d, in (a, b) order.
     let n = triangles
         .iter()
         .flatten()
@@ -70,16 +71,18 @@ pub fn boundary_edges(triangles: &[[u32; 3]]) -> Vec<[u32; 2]> {
             fill[a] += 1;
         }
     }
+    for v in 0..n {
+        heads[start[v] as usize..start[v + 1] as usize].sort_unstable();
+    }
     let out = |a: u32| &heads[start[a as usize] as usize..start[a as usize + 1] as usize];
     let mut edges = Vec::new();
     for a in 0..n as u32 {
-        let mut from_a: Vec<u32> = out(a)
-            .iter()
-            .copied()
-            .filter(|&b| !out(b).contains(&a))
-            .collect();
-        from_a.sort_unstable();
-        edges.extend(from_a.into_iter().map(|b| [a, b]));
+        edges.extend(
+            out(a)
+                .iter()
+                .filter(|&&b| out(b).binary_search(&a).is_err())
+                .map(|&b| [a, b]),
+        );
     }
     edges
 }
@@ -392,6 +395,34 @@ mod tests {
     fn signed_area(p: [[f64; 2]; 3]) -> f64 {
         0.5 * ((p[1][0] - p[0][0]) * (p[2][1] - p[0][1])
             - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]))
+    }
+
+    /// The grouped search gives the sort-and-search definition's edges, in its order, on
+    /// triangle soups with repeated, reversed and non-manifold edges, and unused vertices.
+    #[test]
+    fn boundary_edges_equal_the_sorted_definition() {
+        let reference = |triangles: &[[u32; 3]]| {
+            let mut edges: Vec<(u32, u32)> = triangles
+                .iter()
+                .flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3])))
+                .collect();
+            edges.sort_unstable();
+            edges
+                .iter()
+                .filter(|&&(a, b)| edges.binary_search(&(b, a)).is_err())
+                .map(|&(a, b)| [a, b])
+                .collect::<Vec<_>>()
+        };
+        let mut rng = crate::rng::SplitMix64::new(3);
+        for size in [0, 1, 5, 40, 300] {
+            let n = 2 + size / 3;
+            let triangles: Vec<[u32; 3]> = (0..size)
+                .map(|_| std::array::from_fn(|_| (rng.next_u64() % n as u64) as u32 * 2))
+                .collect();
+            assert_eq!(boundary_edges(&triangles), reference(&triangles), "{size}");
+        }
+        let (_, annulus) = annulus();
+        assert_eq!(boundary_edges(&annulus), reference(&annulus));
     }
 
     #[test]

@@ -81,7 +81,8 @@ pub struct SlimOptions {
     pub energy: Energy,
     /// Maximum local/global iterations.
     pub max_iterations: usize,
-    /// Stop when (E_k − E_{k+1}) / E_k falls below this (checked on refreshed steps only).
+    /// Stop when (E_k − E_{k+1}) / E_k falls below this (checked on refreshed steps only,
+    /// unless `stop_lagged`).
     pub tolerance: f64,
     /// Recompute the weights W_f and refactor every this many iterations; in between, steps
     /// reuse the factor with fresh rotations (cheap: one solve). 1 = plain SLIM. It pays near
@@ -114,7 +115,8 @@ pub struct SlimOptions {
     /// as much; it alone can stall there, hence the switch (docs/method.md, "The
     /// refinement's parameters").
     pub isotropic_until: f64,
-    /// Stop also when a refreshed step lowers the energy by less than this fraction of its
+    /// Stop also when a refreshed step (any step, with `stop_lagged`) lowers the energy by less
+    /// than this fraction of its
     /// excess over an isometry, E − E_iso (E_iso = [`Energy::isometric_density`] × area);
     /// 0 = off. The relative test of `tolerance` divides by E itself, which near an isometry
     /// is mostly the unreachable E_iso, so from a near-isometric start (the paper's fold-free
@@ -259,7 +261,7 @@ pub struct SlimOutcome {
 
 /// The global step's fixed pattern and, for every triangle, where its local matrix goes: the
 /// 2N×2N system over [u; v] (6×6 per triangle), or with `isotropic` the N×N matrix that u and v
-/// share (3×3 per triangle, in the first 9 slots).
+/// share (3×3 per triangle).
 struct System {
     n: usize,
     isotropic: bool,

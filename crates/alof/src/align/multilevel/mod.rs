@@ -73,8 +73,8 @@ pub type SkipFine<'a> = &'a (dyn Fn(&[Vec<f64>; 2]) -> bool + Sync);
 /// [`smallest_nonconstant_multilevel`], but where `skip_fine` is given and, before the finest
 /// level's iteration, returns true for the eigenvectors of the level below prolonged to the
 /// fine vertices, those are returned instead ([`Spectrum::fine_skipped`]): the finest level
-/// costs most, and a caller that will throw its map away (a map that folds, refined from
-/// another start) need not pay for it.
+/// costs most, and a caller that replaces its map anyway (a map that folds, refined from
+/// another start; or a coarse map as good a start for a refinement) need not pay for it.
 pub fn smallest_nonconstant_multilevel_unless(
     b: &Csr,
     points: &[[f64; 3]],
