@@ -6,7 +6,7 @@
 //! scaled to unit size first ([`unit_scale`]) so that every tolerance acts the same whatever
 //! the input's units.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Mutex;
 use std::time::Instant;
 
 use faer::sparse::SparseColMat;
@@ -232,7 +232,7 @@ pub(crate) fn refine_flat(
         &flat.loops,
         &mut flat.uv,
         options,
-        false,
+        None,
         &mut flat.timings,
     )?;
     if f != 1.0 {
@@ -324,9 +324,9 @@ fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result
         .eigen
         .solver
         .multilevel_for(mesh.n_vertices(), &options.eigen);
-    // Whether the start handed to the refinement is known to be globally injective (checked
-    // by `skip_fine` below, where the finest level was skipped for it).
-    let (spectrum, b, nnz_b, mean_diag_b, known_injective) = if multilevel {
+    // Where `skip_fine` below skipped the finest level for the start it checked: that start's
+    // distortion, handed to the refinement with its checks done.
+    let (spectrum, b, nnz_b, mean_diag_b, checked_start) = if multilevel {
         let s = Instant::now();
         let full = assemble_full(&patches, &topo);
         t.assemble = s.elapsed();
@@ -341,7 +341,7 @@ fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result
         // injective start that the refinement will not leave as it is (the refinement polishes
         // it; on the subdivided meshes of the benchmark its stretch was even lower than the
         // fine eigenvectors').
-        let start_injective = AtomicBool::new(false);
+        let checked_start: Mutex<Option<Distortion>> = Mutex::new(None);
         let skip_fine = |vectors: &[Vec<f64>; 2]| {
             let mut uv: Vec<[f64; 2]> = vectors[0]
                 .iter()
@@ -377,7 +377,9 @@ fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result
             let start = d.zero_area == 0
                 && refined
                 && (!options.refine.prevent_overlaps || injective(&uv, &mesh.triangles));
-            start_injective.store(start && options.refine.prevent_overlaps, Ordering::Relaxed);
+            if start {
+                *checked_start.lock().unwrap_or_else(|e| e.into_inner()) = Some(d);
+            }
             start
         };
         // Not where the refinement may untangle the paper's map (the seam policy's last
@@ -396,13 +398,16 @@ fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result
         drop(topo);
         match solved {
             Ok(spectrum) => {
-                let known = spectrum.fine_skipped && start_injective.load(Ordering::Relaxed);
+                let checked = checked_start
+                    .into_inner()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .filter(|_| spectrum.fine_skipped);
                 (
                     spectrum,
                     keep_b.then(|| full.to_lower()),
                     nnz_b,
                     mean_diag_b,
-                    known,
+                    checked,
                 )
             }
             // Auto falls back to the direct solve where the multilevel iteration does not
@@ -416,7 +421,7 @@ fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result
                     smallest_nonconstant(&mut b, &start, Some(&mesh.positions), &options.eigen)?;
                 spectrum.multilevel_fell_back = true;
                 spectrum.time_iterate += spent;
-                (spectrum, keep_b.then_some(b), nnz_b, mean_diag_b, false)
+                (spectrum, keep_b.then_some(b), nnz_b, mean_diag_b, None)
             }
             Err(e) => return Err(e),
         }
@@ -430,7 +435,7 @@ fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result
         let nnz_b = b.val().len();
         let mean_diag_b = crate::align::sparse::mean_diagonal(&b);
         let spectrum = smallest_nonconstant(&mut b, &start, Some(&mesh.positions), &options.eigen)?;
-        (spectrum, keep_b.then_some(b), nnz_b, mean_diag_b, false)
+        (spectrum, keep_b.then_some(b), nnz_b, mean_diag_b, None)
     };
     t.symbolic = spectrum.time_symbolic;
     t.numeric = spectrum.time_numeric;
@@ -450,7 +455,7 @@ fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result
     let distortion_raw = distortion(&mesh.positions, &mesh.triangles, &raw_uv, &mesh.triangles);
     t.metrics += s.elapsed();
     let (refine, dist, overlaps) =
-        refine_and_score(mesh, &loops, &mut uv, options, known_injective, &mut t)?;
+        refine_and_score(mesh, &loops, &mut uv, options, checked_start, &mut t)?;
     let report = ChartReport {
         component: 0,
         cut: None,
@@ -493,13 +498,14 @@ fn flatten_chart_core(mesh: &TriMesh, options: &Options, keep_b: bool) -> Result
 
 /// The refinement of a chart's map `uv` (in place; [`refine_chart`] with `options.refine`;
 /// none with `options.raw`), then its distortion and overlaps; their times are added to `t`
-/// (refine, metrics). `known_injective`: the caller checked that `uv` is globally injective.
+/// (refine, metrics). `checked_start`: `uv`'s distortion, where the caller checked it as a
+/// start ([`refine_chart_known`]).
 fn refine_and_score(
     mesh: &TriMesh,
     loops: &[Vec<u32>],
     uv: &mut Vec<[f64; 2]>,
     options: &Options,
-    known_injective: bool,
+    checked_start: Option<Distortion>,
     t: &mut Timings,
 ) -> Result<(Option<RefineReport>, Distortion, OverlapReport), Error> {
     let s = Instant::now();
@@ -512,7 +518,7 @@ fn refine_and_score(
             loops,
             uv,
             &options.refine,
-            known_injective,
+            checked_start,
         )?)
     };
     t.refine += s.elapsed();

@@ -188,20 +188,22 @@ pub fn refine_chart(
     uv: &mut Vec<[f64; 2]>,
     options: &RefineOptions,
 ) -> Result<RefineReport, Error> {
-    refine_chart_known(positions, triangles, loops, uv, options, false)
+    refine_chart_known(positions, triangles, loops, uv, options, None)
 }
 
-/// [`refine_chart`], where `known_injective` says that the caller found `uv` globally
-/// injective already ([`injective`]: the check is not repeated).
+/// [`refine_chart`], where `checked_start` is `uv`'s distortion as the caller measured it,
+/// having found `uv` globally injective too where overlaps are prevented ([`injective`]):
+/// neither is computed again.
 pub(crate) fn refine_chart_known(
     positions: &[[f64; 3]],
     triangles: &[[u32; 3]],
     loops: &[Vec<u32>],
     uv: &mut Vec<[f64; 2]>,
     options: &RefineOptions,
-    known_injective: bool,
+    checked_start: Option<Distortion>,
 ) -> Result<RefineReport, Error> {
-    let before = distortion(positions, triangles, uv, triangles);
+    let known_injective = checked_start.is_some();
+    let before = checked_start.unwrap_or_else(|| distortion(positions, triangles, uv, triangles));
     let mut report = RefineReport::empty(before);
     if options.mode == RefineMode::Off {
         return Ok(report);
