@@ -106,6 +106,18 @@ pub struct RefineJson {
     failure: Option<String>,
     overlaps_prevented: bool,
     before: DistortionJson,
+    /// The decimated copy of a chart refined coarse to fine.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    coarse: Option<CoarseJson>,
+}
+
+/// The decimated copy's figures ([`alof::refine::CoarseReport`]).
+#[derive(Debug, Serialize)]
+pub struct CoarseJson {
+    vertices: usize,
+    iterations: usize,
+    l2: f64,
+    carried_l2: f64,
 }
 
 impl From<&RefineReport> for RefineJson {
@@ -115,6 +127,9 @@ impl From<&RefineReport> for RefineJson {
                 RefinePath::Off => "off (paper map)",
                 RefinePath::RefinedFromPaper => "refined from the paper map",
                 RefinePath::RefinedFromTutte => "paper map folded: refined from a Tutte start",
+                RefinePath::RefinedFromCoarse => {
+                    "paper map folded: refined from a Tutte start on a decimated copy, carried to every vertex"
+                }
                 RefinePath::RefinedFromUntangled => {
                     "paper map folded, Tutte start degenerate: untangled, then refined"
                 }
@@ -134,6 +149,12 @@ impl From<&RefineReport> for RefineJson {
             failure: r.failure.clone(),
             overlaps_prevented: r.overlaps_prevented,
             before: (&r.before).into(),
+            coarse: r.coarse.as_ref().map(|c| CoarseJson {
+                vertices: c.vertices,
+                iterations: c.iterations,
+                l2: c.l2,
+                carried_l2: c.carried_l2,
+            }),
         }
     }
 }

@@ -382,3 +382,55 @@ fn frozen_weights_reach_the_refreshed_steps_stretch_from_a_near_isometric_start(
     );
     assert!(l2_frozen < d0.l2 - 0.01, "{l2_frozen} from {}", d0.l2);
 }
+
+#[test]
+fn a_large_folded_disk_is_refined_coarse_to_fine_as_well_as_from_its_fine_tutte_start() {
+    // Strongly curved (a 2.2 rad cap), 19,441 vertices, one loop; the start folds along x = 0.
+    let mesh = spherical_cap(1.0, 2.2, 80);
+    let loops = Topology::build(&mesh).unwrap().boundary_loops().to_vec();
+    let folded: Vec<[f64; 2]> = mesh.positions.iter().map(|p| [p[0].abs(), p[1]]).collect();
+    let run = |from: usize| {
+        let mut uv = folded.clone();
+        let mut options = RefineOptions::default();
+        options.coarse_to_fine_from = from;
+        let report =
+            refine_chart(&mesh.positions, &mesh.triangles, &loops, &mut uv, &options).unwrap();
+        let d = distortion(&mesh.positions, &mesh.triangles, &uv, &mesh.triangles);
+        let o = alof::metrics::overlaps(&uv, &mesh.triangles);
+        assert_eq!(
+            (
+                d.flipped,
+                d.zero_area,
+                o.overlapping_pairs,
+                o.boundary_intersections
+            ),
+            (0, 0, 0, 0),
+            "{report:?}"
+        );
+        (report, d)
+    };
+    let (coarse, by_coarse) = run(10_000);
+    let (direct, by_tutte) = run(usize::MAX);
+    assert_eq!(coarse.path, RefinePath::RefinedFromCoarse, "{coarse:?}");
+    assert_eq!(direct.path, RefinePath::RefinedFromTutte, "{direct:?}");
+    let copy = coarse
+        .coarse
+        .as_ref()
+        .expect("the decimated copy's figures");
+    assert!(
+        copy.vertices <= mesh.n_vertices() / 4 + 100,
+        "{} vertices in the copy",
+        copy.vertices
+    );
+    println!(
+        "coarse to fine: L² {} ({} vertices in the copy, its L² {}, carried {}); fine Tutte: L² {}",
+        by_coarse.l2, copy.vertices, copy.l2, copy.carried_l2, by_tutte.l2
+    );
+    // Within 0.5% of the fine Tutte path's L² (the bound for the large meshes).
+    assert!(
+        by_coarse.l2 <= by_tutte.l2 * 1.005,
+        "L² {} coarse to fine against {} from the fine Tutte start",
+        by_coarse.l2,
+        by_tutte.l2
+    );
+}

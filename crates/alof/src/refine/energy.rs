@@ -50,6 +50,31 @@ pub struct Frames {
     pub area: Vec<f64>,
 }
 
+/// The gradients ∇φ_i (i = 0, 1, 2; 1/length) of the barycentric coordinates of the 3D
+/// triangle `p` in its isometric frame, and its area (length²); `None` for a degenerate
+/// triangle (zero or non-finite area).
+pub(crate) fn triangle_frame(p: [[f64; 3]; 3]) -> Option<([[f64; 2]; 3], f64)> {
+    let e1 = sub3(p[1], p[0]);
+    let e2 = sub3(p[2], p[0]);
+    let l1 = norm3(e1);
+    let c = cross3(e1, e2);
+    let twice_area = norm3(c);
+    if !(l1 > 0.0 && twice_area > 0.0 && twice_area.is_finite()) {
+        return None;
+    }
+    // Local coordinates: q0 = 0, q1 = (l1, 0), q2 = (x2, y2), y2 > 0.
+    let x2 = dot3(e1, e2) / l1;
+    let y2 = twice_area / l1;
+    let q = [[0.0, 0.0], [l1, 0.0], [x2, y2]];
+    // ∇φ_i = perp(q_{i+2} − q_{i+1}) / (2A), perp(x, y) = (−y, x).
+    let g = std::array::from_fn(|i| {
+        let a = q[(i + 1) % 3];
+        let b = q[(i + 2) % 3];
+        [-(b[1] - a[1]) / twice_area, (b[0] - a[0]) / twice_area]
+    });
+    Some((g, 0.5 * twice_area))
+}
+
 impl Frames {
     /// Builds the frames. Degenerate 3D triangles (zero area) get zero gradients and area, so
     /// they contribute nothing.
@@ -57,26 +82,7 @@ impl Frames {
         let (grad, area) = triangles
             .par_iter()
             .map(|t| {
-                let p = t.map(|v| positions[v as usize]);
-                let e1 = sub3(p[1], p[0]);
-                let e2 = sub3(p[2], p[0]);
-                let l1 = norm3(e1);
-                let c = cross3(e1, e2);
-                let twice_area = norm3(c);
-                if !(l1 > 0.0 && twice_area > 0.0 && twice_area.is_finite()) {
-                    return ([[0.0; 2]; 3], 0.0);
-                }
-                // Local coordinates: q0 = 0, q1 = (l1, 0), q2 = (x2, y2), y2 > 0.
-                let x2 = dot3(e1, e2) / l1;
-                let y2 = twice_area / l1;
-                let q = [[0.0, 0.0], [l1, 0.0], [x2, y2]];
-                // ∇φ_i = perp(q_{i+2} − q_{i+1}) / (2A), perp(x, y) = (−y, x).
-                let g = std::array::from_fn(|i| {
-                    let a = q[(i + 1) % 3];
-                    let b = q[(i + 2) % 3];
-                    [-(b[1] - a[1]) / twice_area, (b[0] - a[0]) / twice_area]
-                });
-                (g, 0.5 * twice_area)
+                triangle_frame(t.map(|v| positions[v as usize])).unwrap_or(([[0.0; 2]; 3], 0.0))
             })
             .unzip();
         Frames { grad, area }

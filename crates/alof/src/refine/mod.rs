@@ -6,7 +6,9 @@
 //!    optimum, so few iterations are needed; otherwise the start is the Tutte embedding of
 //!    [`tutte`] (guaranteed fold-free), scaled to the surface area;
 //! 2. [`slim::minimize`] lowers the symmetric Dirichlet (or ARAP) energy with the boundary free
-//!    and the holes open, never inverting a triangle;
+//!    and the holes open, never inverting a triangle; a large chart of one loop whose paper map
+//!    folds is done coarse to fine instead (`progressive`): its Tutte start refined on a
+//!    decimated copy, carried back by vertex splits that keep it fold-free, checked injective;
 //! 3. where the Tutte path fails — mostly because the start is numerically degenerate (a long
 //!    tube or a nearly closed surface shrinks exponentially under a uniform Tutte map, below
 //!    double precision, and the result keeps zero-area triangles), or because the Tutte solve
@@ -28,6 +30,7 @@
 //! crossing it.
 
 pub mod energy;
+pub(crate) mod progressive;
 pub mod scaffold;
 pub mod slim;
 pub mod tutte;
@@ -97,6 +100,11 @@ pub struct RefineOptions {
     /// ([`crate::metrics::overlaps`]) — a Tutte start never has one — is refined with the
     /// scaffold of `scaffold`, so that it keeps none.
     pub prevent_overlaps: bool,
+    /// Charts of one boundary loop with at least this many vertices whose paper map folds are
+    /// refined coarse to fine (default [`PROGRESSIVE_FROM`]; `usize::MAX`: never): the Tutte
+    /// start is refined on a decimated copy and carried back to every vertex
+    /// ([`RefinePath::RefinedFromCoarse`]); where that fails, the chart takes the Tutte path.
+    pub coarse_to_fine_from: usize,
 }
 
 impl Default for RefineOptions {
@@ -110,6 +118,7 @@ impl Default for RefineOptions {
             tolerance: 1e-5,
             untangle: true,
             prevent_overlaps: true,
+            coarse_to_fine_from: PROGRESSIVE_FROM,
         }
     }
 }
@@ -123,6 +132,10 @@ pub enum RefinePath {
     RefinedFromPaper,
     /// The paper's map folded: refined from the Tutte embedding.
     RefinedFromTutte,
+    /// The paper's map folded on a large disk: refined from the Tutte embedding of a decimated
+    /// copy, carried to every vertex (`progressive`), then refined there below
+    /// [`FROZEN_WEIGHTS_FROM`] vertices ([`RefineReport::coarse`] has the copy's figures).
+    RefinedFromCoarse,
     /// The paper's map folded and the Tutte start was numerically degenerate: the paper's map
     /// was untangled in place (`untangle`), then refined.
     RefinedFromUntangled,
@@ -161,6 +174,8 @@ pub struct RefineReport {
     pub overlaps_prevented: bool,
     /// Scaffolds built (`scaffold`): 0 where no step came near a contact.
     pub scaffolds: usize,
+    /// The decimated copy, for [`RefinePath::RefinedFromCoarse`].
+    pub coarse: Option<CoarseReport>,
 }
 
 impl RefineReport {
@@ -174,6 +189,7 @@ impl RefineReport {
             failure: None,
             overlaps_prevented: false,
             scaffolds: 0,
+            coarse: None,
         }
     }
 }
@@ -250,7 +266,7 @@ fn refine_into(
         let mut candidate = uv.clone();
         let after =
             // The start's injectivity was checked just above (where overlaps are prevented).
-            minimize_and_score(positions, triangles, &mut candidate, options, true, Some(true), report)?;
+            minimize_and_score(positions, triangles, &mut candidate, options, Start::Paper, Some(true), report)?;
         if !valid(&after) {
             // The line search never inverts a triangle; only rounding can get here.
             return Err(Error::Numerical(format!(
@@ -276,8 +292,40 @@ fn refine_into(
         }
         return Ok(());
     }
-    // The paper's map folds. First the Tutte start: guaranteed injective in exact arithmetic,
-    // and cheap.
+    // The paper's map folds. On a large disk, the Tutte start's refinement on a decimated copy
+    // first, carried to every vertex; where that fails, the fine Tutte path below.
+    if positions.len() >= options.coarse_to_fine_from && loops.len() == 1 {
+        if let Ok((mut candidate, coarse)) = coarse_to_fine(positions, triangles, loops, options) {
+            report.coarse = Some(coarse);
+            if positions.len() >= FROZEN_WEIGHTS_FROM {
+                // Fold-free by construction and checked injective: kept as it is (a global
+                // step costs more here than the whole carrying over; measurements in
+                // docs/method.md, "Coarse to fine").
+                report.path = RefinePath::RefinedFromCoarse;
+                report.overlaps_prevented = options.prevent_overlaps;
+                report.iterations = 0;
+                report.energy_history.clear();
+                *uv = candidate;
+                return Ok(());
+            }
+            if let Ok(after) = minimize_and_score(
+                positions,
+                triangles,
+                &mut candidate,
+                options,
+                Start::Carried,
+                Some(true),
+                report,
+            ) && valid(&after)
+            {
+                report.path = RefinePath::RefinedFromCoarse;
+                *uv = candidate;
+                return Ok(());
+            }
+        }
+        report.coarse = None;
+    }
+    // First the Tutte start: guaranteed injective in exact arithmetic, and cheap.
     let tutte_failure = match tutte::tutte_embedding(positions, triangles, loops) {
         Err(e) => format!("the Tutte embedding failed: {e}"),
         Ok(mut candidate) => {
@@ -297,7 +345,7 @@ fn refine_into(
                 triangles,
                 &mut candidate,
                 options,
-                false,
+                Start::Far,
                 None,
                 report,
             ) {
@@ -345,7 +393,7 @@ fn refine_into(
         triangles,
         &mut candidate,
         options,
-        false,
+        Start::Far,
         None,
         report,
     )?;
@@ -361,6 +409,111 @@ fn refine_into(
     Ok(())
 }
 
+/// Charts of one boundary loop from this many vertices whose paper map folds get their start
+/// from a decimated copy (`progressive`; docs/method.md, "Coarse to fine").
+pub const PROGRESSIVE_FROM: usize = 50_000;
+
+/// The decimated copy has 1/16 of the chart's vertices, and at least this many (or a quarter
+/// of them, where that is fewer): the coarse map's own L² bounds what the carried map
+/// reaches.
+pub const PROGRESSIVE_COARSE_MIN: usize = 25_000;
+
+/// Gauss–Seidel sweeps over every vertex after the last split ([`progressive::prolong`]).
+const PROGRESSIVE_SWEEPS: usize = 2;
+
+/// The decimated copy's refinement: how large it was and what it reached.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct CoarseReport {
+    /// Vertices of the decimated copy.
+    pub vertices: usize,
+    /// Iterations of its refinement from its Tutte start.
+    pub iterations: usize,
+    /// L² of its refined map, on the copy.
+    pub l2: f64,
+    /// L² of the map carried to every vertex, before any fine step.
+    pub carried_l2: f64,
+}
+
+/// The start of `progressive`: the chart decimated, its Tutte start refined there, the map
+/// carried back to every vertex; checked fold-free and (where overlaps are prevented)
+/// injective.
+fn coarse_to_fine(
+    positions: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    loops: &[Vec<u32>],
+    options: &RefineOptions,
+) -> Result<(Vec<[f64; 2]>, CoarseReport), Error> {
+    let n = positions.len();
+    let target = (n / 16).max(PROGRESSIVE_COARSE_MIN.min(n / 4));
+    let dec = progressive::decimate(positions, triangles, target);
+    let (kept, coarse_triangles) = dec.coarse();
+    let coarse = crate::mesh::TriMesh {
+        positions: kept.iter().map(|&v| positions[v as usize]).collect(),
+        triangles: coarse_triangles,
+    };
+    let topo = crate::mesh::Topology::build(&coarse)?;
+    if topo.boundary_loops().len() != loops.len() {
+        return Err(Error::Numerical(
+            "the decimated copy has other boundary loops".into(),
+        ));
+    }
+    let mut coarse_uv =
+        tutte::tutte_embedding(&coarse.positions, &coarse.triangles, topo.boundary_loops())?;
+    normalize(&coarse.positions, &coarse.triangles, &mut coarse_uv, false);
+    let start = distortion(
+        &coarse.positions,
+        &coarse.triangles,
+        &coarse_uv,
+        &coarse.triangles,
+    );
+    if !valid(&start) {
+        // As on the fine chart: a degenerate Tutte start asks for a seam, not for this.
+        return Err(Error::Numerical(
+            "the decimated copy's Tutte start is degenerate".into(),
+        ));
+    }
+    let mut coarse_report = RefineReport::empty(start);
+    let refined = minimize_and_score(
+        &coarse.positions,
+        &coarse.triangles,
+        &mut coarse_uv,
+        options,
+        Start::Far,
+        None,
+        &mut coarse_report,
+    )?;
+    if !valid(&refined) {
+        return Err(Error::Numerical(
+            "the decimated copy's refined map folds".into(),
+        ));
+    }
+    let mut uv = vec![[0.0; 2]; positions.len()];
+    for (&v, &q) in kept.iter().zip(&coarse_uv) {
+        uv[v as usize] = q;
+    }
+    progressive::prolong(&dec, positions, &mut uv, 0, PROGRESSIVE_SWEEPS)
+        .map_err(Error::Numerical)?;
+    normalize(positions, triangles, &mut uv, false);
+    let carried = distortion(positions, triangles, &uv, triangles);
+    if !valid(&carried) {
+        return Err(Error::Numerical(format!(
+            "the carried map has {} flipped and {} zero-area triangles",
+            carried.flipped, carried.zero_area
+        )));
+    }
+    if options.prevent_overlaps && !injective(&uv, triangles) {
+        return Err(Error::Numerical("the carried map overlaps itself".into()));
+    }
+    let report = CoarseReport {
+        vertices: kept.len(),
+        iterations: coarse_report.iterations,
+        l2: refined.l2,
+        carried_l2: carried.l2,
+    };
+    Ok((uv, report))
+}
+
 /// No overlapping triangle pair and no boundary self-intersection ([`crate::metrics::overlaps`]).
 pub(crate) fn injective(uv: &[[f64; 2]], triangles: &[[u32; 3]]) -> bool {
     let o = crate::metrics::overlaps(uv, triangles);
@@ -372,21 +525,37 @@ fn valid(d: &Distortion) -> bool {
     d.flipped == 0 && d.zero_area == 0
 }
 
+/// Where a refinement starts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Start {
+    /// The paper's fold-free map.
+    Paper,
+    /// A far start of ours (Tutte, untangled).
+    Far,
+    /// The map carried from a decimated copy (`progressive`): fold-free, injective, and
+    /// near the optimum like the paper's.
+    Carried,
+}
+
 /// Runs the refinement on `candidate` (in place, then normalised), records iterations and
-/// energies in `report`, and returns the distortion of the result. `from_paper`: the start is
-/// the fold-free paper map (the chosen energy, lagged refresh); otherwise a fold-free start of
-/// ours (symmetric Dirichlet, refreshed every iteration). `known_injective`: whether the start
-/// is globally injective where the caller checked it already (else it is checked here, where
-/// overlaps are prevented).
+/// energies in `report`, and returns the distortion of the result. From the paper's fold-free
+/// map: the chosen energy, lagged refresh, isotropic steps, the excess stop; from a carried
+/// map the same with the symmetric Dirichlet energy; from a far start of ours: symmetric
+/// Dirichlet, refreshed every iteration, SLIM then Newton. `known_injective`: whether the
+/// start is globally injective where the caller checked it already (else it is checked here,
+/// where overlaps are prevented).
 fn minimize_and_score(
     positions: &[[f64; 3]],
     triangles: &[[u32; 3]],
     candidate: &mut [[f64; 2]],
     options: &RefineOptions,
-    from_paper: bool,
+    start: Start,
     known_injective: Option<bool>,
     report: &mut RefineReport,
 ) -> Result<Distortion, Error> {
+    let from_paper = start == Start::Paper;
+    // Near the optimum: the paper's map or a carried one.
+    let near = start != Start::Far;
     let frozen = from_paper && positions.len() >= FROZEN_WEIGHTS_FROM;
     let slim_options = slim::SlimOptions {
         // ARAP is no barrier: from a Tutte start only the line search holds it off inversion,
@@ -407,27 +576,27 @@ fn minimize_and_score(
         },
         // Lagged steps from the paper's map: refactored every 3rd step, or never on a large
         // chart (`FROZEN_WEIGHTS_FROM`), whose lagged steps are trusted to stop it too.
-        refresh_every: match (from_paper, frozen) {
+        refresh_every: match (near, frozen) {
             (false, _) => 1,
             (true, false) => 3,
             (true, true) => usize::MAX,
         },
         stop_lagged: frozen,
         // SLIM then projected Newton from our own far starts; see `SlimOptions::newton_below`.
-        newton_below: if from_paper { 0.0 } else { 1e-2 },
+        newton_below: if near { 0.0 } else { 1e-2 },
         // Near an isometry the relative test above asks for steps that gain a tiny part of
         // what is left to gain; stop once a step gains less than 1% of it. From our own far
         // starts this stop comes too early, so it is not used there. Measurements in
         // docs/method.md, "The fold-free refinement".
-        excess_tolerance: if from_paper { 1e-2 } else { 0.0 },
+        excess_tolerance: if near { 1e-2 } else { 0.0 },
         // From the paper's map the weights are nearly isotropic (σ ≈ 1): the isotropic step
         // (one N×N system for both coordinates instead of a coupled 2N×2N one) takes as many
         // iterations to the same L². From our far starts it needs more and can stall (see
         // `slim`).
-        isotropic: from_paper,
+        isotropic: near,
         // From our far starts on large charts: isotropic steps while they gain 3% or more
         // (docs/method.md, "The refinement's parameters").
-        isotropic_until: if !from_paper && positions.len() >= ISOTROPIC_OPENING_FROM {
+        isotropic_until: if !near && positions.len() >= ISOTROPIC_OPENING_FROM {
             ISOTROPIC_OPENING_UNTIL
         } else {
             0.0
