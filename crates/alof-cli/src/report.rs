@@ -142,6 +142,7 @@ impl From<&RefineReport> for RefineJson {
                 RefinePath::PaperKept => "paper map kept (refinement was not better)",
                 RefinePath::Failed => "refinement failed: paper map kept",
                 RefinePath::NearIsometric => "paper map kept: already near-isometric (L² ≤ 1.001)",
+                _ => "refined",
             },
             iterations: r.iterations,
             energy_start: r.energy_history.first().copied(),
@@ -746,14 +747,24 @@ impl Report {
                     (Some(a), Some(b)) => format!(", energy per area {a:.6e} -> {b:.6e}"),
                     _ => String::new(),
                 };
-                let overlaps = if r.overlaps_prevented {
-                    ", with the scaffold against overlaps"
-                } else {
-                    ""
+                let overlaps = match (r.overlaps_prevented, &r.coarse) {
+                    // A carried map kept as it is: checked, not refined with the scaffold.
+                    (true, Some(_)) if r.iterations == 0 => ", checked overlap-free",
+                    (true, _) => ", with the scaffold against overlaps",
+                    (false, _) => "",
                 };
+                let coarse = r.coarse.as_ref().map_or(String::new(), |c| {
+                    format!(
+                        " (copy: {} vertices, {}, L² {:.4}; carried L² {:.4})",
+                        c.vertices,
+                        plural(c.iterations, "iteration"),
+                        c.l2,
+                        c.carried_l2
+                    )
+                });
                 let _ = writeln!(
                     s,
-                    "  refine     {}, {}{energy}{overlaps}",
+                    "  refine     {}{coarse}, {}{energy}{overlaps}",
                     r.path,
                     plural(r.iterations, "iteration"),
                 );

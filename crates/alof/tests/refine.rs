@@ -434,3 +434,27 @@ fn a_large_folded_disk_is_refined_coarse_to_fine_as_well_as_from_its_fine_tutte_
         by_tutte.l2
     );
 }
+
+#[test]
+fn coarse_to_fine_takes_one_loop_disks_and_leaves_charts_with_holes_to_the_fine_tutte_path() {
+    for holes in [0, 3] {
+        // 14,641 lattice vertices (fewer with holes), flat: the optimum is an isometry.
+        let mesh = flat_irregular(120, 120, holes, 5);
+        let loops = Topology::build(&mesh).unwrap().boundary_loops().to_vec();
+        let mut uv = folded_flat_map(&mesh, 0.2);
+        let mut options = RefineOptions::default();
+        options.coarse_to_fine_from = 10_000;
+        let report =
+            refine_chart(&mesh.positions, &mesh.triangles, &loops, &mut uv, &options).unwrap();
+        let d = distortion(&mesh.positions, &mesh.triangles, &uv, &mesh.triangles);
+        assert_eq!((d.flipped, d.zero_area), (0, 0), "{report:?}");
+        assert!(d.l2 < 1.01, "{holes} holes: L² {}", d.l2);
+        if holes == 0 {
+            assert_eq!(report.path, RefinePath::RefinedFromCoarse, "{report:?}");
+            assert!(report.coarse.is_some());
+        } else {
+            assert_eq!(report.path, RefinePath::RefinedFromTutte, "{report:?}");
+            assert!(report.coarse.is_none());
+        }
+    }
+}

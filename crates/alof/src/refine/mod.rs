@@ -101,7 +101,7 @@ pub struct RefineOptions {
     /// scaffold of `scaffold`, so that it keeps none.
     pub prevent_overlaps: bool,
     /// Charts of one boundary loop with at least this many vertices whose paper map folds are
-    /// refined coarse to fine (default [`PROGRESSIVE_FROM`]; `usize::MAX`: never): the Tutte
+    /// refined coarse to fine (default 10,000; `usize::MAX`: never): the Tutte
     /// start is refined on a decimated copy and carried back to every vertex
     /// ([`RefinePath::RefinedFromCoarse`]); where that fails, the chart takes the Tutte path.
     pub coarse_to_fine_from: usize,
@@ -125,6 +125,7 @@ impl Default for RefineOptions {
 
 /// Which path a chart took.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum RefinePath {
     /// Refinement off: the paper's map.
     Off,
@@ -134,7 +135,7 @@ pub enum RefinePath {
     RefinedFromTutte,
     /// The paper's map folded on a large disk: refined from the Tutte embedding of a decimated
     /// copy, carried to every vertex (`progressive`), then refined there below
-    /// [`FROZEN_WEIGHTS_FROM`] vertices ([`RefineReport::coarse`] has the copy's figures).
+    /// 250,000 vertices ([`RefineReport::coarse`] has the copy's figures).
     RefinedFromCoarse,
     /// The paper's map folded and the Tutte start was numerically degenerate: the paper's map
     /// was untangled in place (`untangle`), then refined.
@@ -169,8 +170,9 @@ pub struct RefineReport {
     pub before: Distortion,
     /// Why the refinement failed, for [`RefinePath::Failed`].
     pub failure: Option<String>,
-    /// The kept map has no overlap by construction: it was refined with the scaffold from an
-    /// overlap-free start, or it is that start ([`RefineOptions::prevent_overlaps`]).
+    /// The kept map has no overlap: it was refined with the scaffold from an overlap-free
+    /// start, or it is that start ([`RefineOptions::prevent_overlaps`]); a carried map kept as
+    /// it is ([`RefinePath::RefinedFromCoarse`] with 0 iterations) was checked overlap-free.
     pub overlaps_prevented: bool,
     /// Scaffolds built (`scaffold`): 0 where no step came near a contact.
     pub scaffolds: usize,
@@ -323,7 +325,12 @@ fn refine_into(
                 return Ok(());
             }
         }
+        // Nothing of the attempt stays in the report.
         report.coarse = None;
+        report.iterations = 0;
+        report.energy_history.clear();
+        report.scaffolds = 0;
+        report.overlaps_prevented = false;
     }
     // First the Tutte start: guaranteed injective in exact arithmetic, and cheap.
     let tutte_failure = match tutte::tutte_embedding(positions, triangles, loops) {
@@ -411,7 +418,7 @@ fn refine_into(
 
 /// Charts of one boundary loop from this many vertices whose paper map folds get their start
 /// from a decimated copy (`progressive`; docs/method.md, "Coarse to fine").
-pub const PROGRESSIVE_FROM: usize = 50_000;
+pub const PROGRESSIVE_FROM: usize = 10_000;
 
 /// The decimated copy has 1/16 of the chart's vertices, and at least this many (or a quarter
 /// of them, where that is fewer): the coarse map's own L² bounds what the carried map
@@ -445,6 +452,16 @@ fn coarse_to_fine(
     options: &RefineOptions,
 ) -> Result<(Vec<[f64; 2]>, CoarseReport), Error> {
     let n = positions.len();
+    // The splits keep positive only the triangles with a 3D frame; a degenerate one (which
+    // cleaning drops, but `refine_chart` may be given) takes the fine Tutte path instead.
+    if triangles
+        .iter()
+        .any(|t| energy::triangle_frame(t.map(|v| positions[v as usize])).is_none())
+    {
+        return Err(Error::Numerical(
+            "a degenerate 3D triangle: no coarse to fine".into(),
+        ));
+    }
     let target = (n / 16).max(PROGRESSIVE_COARSE_MIN.min(n / 4));
     let dec = progressive::decimate(positions, triangles, target);
     let (kept, coarse_triangles) = dec.coarse();
@@ -555,7 +572,12 @@ fn minimize_and_score(
 ) -> Result<Distortion, Error> {
     let from_paper = start == Start::Paper;
     // Near the optimum: the paper's map or a carried one.
-    let near = start != Start::Far;
+    // Near the optimum: the paper's map, or a carried one on a chart large enough that the
+    // coupled steps cost much more than the isotropic ones (below that, a carried map is
+    // refined to convergence like a far start, and reaches its L²: docs/method.md, "Coarse to
+    // fine").
+    let near = start == Start::Paper
+        || (start == Start::Carried && positions.len() >= ISOTROPIC_OPENING_FROM);
     let frozen = from_paper && positions.len() >= FROZEN_WEIGHTS_FROM;
     let slim_options = slim::SlimOptions {
         // ARAP is no barrier: from a Tutte start only the line search holds it off inversion,

@@ -10,7 +10,7 @@
 //!    it keeps the mesh a disk with the same holes (the link condition, Dey et al. 1999: the
 //!    common neighbours of u and v are the apexes of the edge's triangles; a boundary vertex
 //!    goes only along its boundary edge) and a fair copy of the surface (no triangle's normal
-//!    turns by more than 60°, none gets a quality 4√3 A / Σ l² below 0.1).
+//!    turns by more than about 26°, none gets a quality 4√3 A / Σ l² below 0.2).
 //! 2. The coarse chart is refined from its own Tutte start as any chart is.
 //! 3. **Vertex splits** ([`prolong`]), the collapses undone in reverse order. A split gives
 //!    back v's triangles (the two or one that died, and those whose corner v had become u),
@@ -59,8 +59,8 @@ pub(crate) struct Decimation {
     corners: Vec<[u32; 3]>,
     alive: Vec<bool>,
     removed: Vec<bool>,
-    /// The first step of each round; the collapses of one round touch disjoint closed
-    /// neighbourhoods ([`decimate`]), so their splits are independent.
+    /// The first step of each round; no collapse of a round has its u or v in the closed
+    /// neighbourhood of another's ([`decimate`]), so their splits are independent.
     rounds: Vec<usize>,
 }
 
@@ -222,12 +222,13 @@ impl State<'_> {
 }
 
 /// Decimates a chart (oriented, manifold, with boundary) by half-edge collapses to at most
-/// about `target` vertices (module docs; fewer where no more collapses are allowed).
+/// about `target` vertices (module docs; more where no more collapses are allowed).
 ///
 /// In rounds: every vertex left proposes its shortest edge it may go along (a boundary vertex
 /// only its boundary edges), the proposals are taken shortest first, and a collapse v → u
-/// makes u, v and their neighbours off limits for the rest of the round, so that the
-/// collapses of one round touch disjoint neighbourhoods (a fairly even coarsening).
+/// makes u, v and their neighbours off limits for the rest of the round, so that no collapse
+/// of a round has its u or v next to another's (a fairly even coarsening, and independent
+/// splits).
 pub(crate) fn decimate(
     positions: &[[f64; 3]],
     triangles: &[[u32; 3]],
@@ -368,7 +369,8 @@ fn det(j: [[f64; 2]; 2]) -> f64 {
 }
 
 /// Symmetric Dirichlet energy Σ A (‖J‖² + ‖J⁻¹‖²) of a vertex's triangles at its UV q, its
-/// gradient and its Hessian (2×2, exact where positive definite, else its positive part);
+/// gradient and its Hessian (2×2, exact where positive definite, else without the β cross
+/// terms, which leaves a positive definite matrix);
 /// `None` where a triangle is not positive.
 ///
 /// With f = ‖J‖² (1 + d⁻²), d = det J, and J = q gᵀ + C: ∂J/∂q_r = e_r gᵀ, so with
@@ -445,6 +447,9 @@ fn valid_start(corners: &[Corner], centre: [f64; 2], from: [f64; 2]) -> Option<[
             det(j) > 1e-9 * f2
         })
     };
+    if corners.is_empty() {
+        return None;
+    }
     if positive(centre) {
         return Some(centre);
     }
@@ -457,7 +462,10 @@ fn valid_start(corners: &[Corner], centre: [f64; 2], from: [f64; 2]) -> Option<[
         let gx = det(c.jacobian([from[0] + 1.0, from[1]])) - d0;
         let gy = det(c.jacobian([from[0], from[1] + 1.0])) - d0;
         let len = gx.hypot(gy);
-        if len > 0.0 && d0 <= 1e-12 * len {
+        let j = c.jacobian(from);
+        let f2 = j[0][0] * j[0][0] + j[0][1] * j[0][1] + j[1][0] * j[1][0] + j[1][1] * j[1][1];
+        // Degenerate at `from` by the margin of `positive` (scale-free).
+        if len > 0.0 && d0 <= 1e-9 * f2 {
             dir[0] += gx / len;
             dir[1] += gy / len;
         }
@@ -788,8 +796,8 @@ pub(crate) fn prolong(
                 }
             }
         }
-        // The places, in parallel: each split reads and writes only its own closed
-        // neighbourhoods, disjoint from the others'.
+        // The places, in parallel: a split writes its u and v and reads their neighbours, and
+        // no split's u or v neighbours another's.
         let uv_ref = &*uv;
         let level_ref = &level;
         dec.steps[first..end]
@@ -897,5 +905,44 @@ mod tests {
             .fold(0.0, f64::max);
         // The lattice spacing is 1/90.
         assert!(far < 0.5 / 90.0, "a vertex lies {far} from its place");
+    }
+
+    #[test]
+    fn a_split_finds_a_fold_free_place_where_its_neighbours_centre_folds() {
+        // v split from u at the origin: wings (u, v, a) and (v, u, b), degenerate at v = u,
+        // and v's own triangles (v, b, c), (v, c, a), positive there.
+        let positions = [
+            [0.0, 0.0, 0.0],  // u
+            [0.5, 0.0, 0.0],  // v
+            [0.5, 1.0, 0.0],  // a
+            [0.5, -1.0, 0.0], // b
+            [1.5, 0.0, 0.0],  // c
+        ];
+        let corners = vec![[0, 1, 2], [1, 0, 3], [1, 3, 4], [1, 4, 2]];
+        let frames: Vec<Frame> = corners.iter().map(|&c| frame_of(&positions, c)).collect();
+        let mut uv: Vec<[f64; 2]> = positions.iter().map(|p| [p[0], p[1]]).collect();
+        uv[1] = uv[0];
+        let mut local = Vec::new();
+        corners_of(
+            1,
+            &[0, 1, 2, 3],
+            &corners,
+            &frames,
+            |w| uv[w as usize],
+            &mut local,
+        );
+        assert_eq!(local.len(), 4);
+        // A centre behind u folds the wings: the start comes from the cone at u.
+        let folding_centre = [-1.0, 0.0];
+        assert!(local.iter().any(|c| det(c.jacobian(folding_centre)) <= 0.0));
+        let start = valid_start(&local, folding_centre, uv[0]).expect("a place in the cone");
+        assert!(
+            local.iter().all(|c| det(c.jacobian(start)) > 0.0),
+            "{start:?}"
+        );
+        // Relaxed, v goes back near its isometric place (0.5, 0).
+        let q = relax(&local, start, 1.0, 50);
+        assert!(local.iter().all(|c| det(c.jacobian(q)) > 0.0));
+        assert!(distance(q, [0.5, 0.0]) < 1e-3, "relaxed to {q:?}");
     }
 }
