@@ -533,6 +533,11 @@ fn refine_and_score(
                 | RefinePath::NearIsometric
         )
     });
+    // A carried map kept as it is was measured by the refinement itself.
+    if let Some((dist, overlaps)) = refine.as_ref().and_then(|r| r.scored.clone()) {
+        t.metrics += s.elapsed();
+        return Ok((refine, dist, overlaps));
+    }
     let dist = match unchanged {
         Some(r) => r.before.clone(),
         None => distortion(&mesh.positions, &mesh.triangles, uv, &mesh.triangles),

@@ -178,6 +178,9 @@ pub struct RefineReport {
     pub scaffolds: usize,
     /// The decimated copy, for [`RefinePath::RefinedFromCoarse`].
     pub coarse: Option<CoarseReport>,
+    /// The kept map's distortion and overlaps where the refinement measured them on exactly
+    /// that map (a carried map kept as it is), so that the caller need not measure again.
+    pub(crate) scored: Option<(Distortion, crate::metrics::OverlapReport)>,
 }
 
 impl RefineReport {
@@ -192,6 +195,7 @@ impl RefineReport {
             overlaps_prevented: false,
             scaffolds: 0,
             coarse: None,
+            scored: None,
         }
     }
 }
@@ -297,7 +301,9 @@ fn refine_into(
     // The paper's map folds. On a large disk, the Tutte start's refinement on a decimated copy
     // first, carried to every vertex; where that fails, the fine Tutte path below.
     if positions.len() >= options.coarse_to_fine_from && loops.len() == 1 {
-        if let Ok((mut candidate, coarse)) = coarse_to_fine(positions, triangles, loops, options) {
+        if let Ok((mut candidate, coarse, scored)) =
+            coarse_to_fine(positions, triangles, loops, options)
+        {
             report.coarse = Some(coarse);
             if positions.len() >= FROZEN_WEIGHTS_FROM {
                 // Fold-free by construction and checked injective: kept as it is (a global
@@ -307,6 +313,7 @@ fn refine_into(
                 report.overlaps_prevented = options.prevent_overlaps;
                 report.iterations = 0;
                 report.energy_history.clear();
+                report.scored = Some(scored);
                 *uv = candidate;
                 return Ok(());
             }
@@ -442,6 +449,13 @@ pub struct CoarseReport {
     pub carried_l2: f64,
 }
 
+/// A carried map, the copy's figures, and the map's distortion and overlaps.
+type Carried = (
+    Vec<[f64; 2]>,
+    CoarseReport,
+    (Distortion, crate::metrics::OverlapReport),
+);
+
 /// The start of `progressive`: the chart decimated, its Tutte start refined there, the map
 /// carried back to every vertex; checked fold-free and (where overlaps are prevented)
 /// injective.
@@ -450,7 +464,7 @@ fn coarse_to_fine(
     triangles: &[[u32; 3]],
     loops: &[Vec<u32>],
     options: &RefineOptions,
-) -> Result<(Vec<[f64; 2]>, CoarseReport), Error> {
+) -> Result<Carried, Error> {
     let n = positions.len();
     // The splits keep positive only the triangles with a 3D frame; a degenerate one (which
     // cleaning drops, but `refine_chart` may be given) takes the fine Tutte path instead.
@@ -519,7 +533,11 @@ fn coarse_to_fine(
             carried.flipped, carried.zero_area
         )));
     }
-    if options.prevent_overlaps && !injective(&uv, triangles) {
+    // Measured in full (not only tested), so that a kept map's report reuses it.
+    let overlaps = crate::metrics::overlaps(&uv, triangles);
+    if options.prevent_overlaps
+        && (overlaps.overlapping_pairs > 0 || overlaps.boundary_intersections > 0)
+    {
         return Err(Error::Numerical("the carried map overlaps itself".into()));
     }
     let report = CoarseReport {
@@ -528,7 +546,7 @@ fn coarse_to_fine(
         l2: refined.l2,
         carried_l2: carried.l2,
     };
-    Ok((uv, report))
+    Ok((uv, report, (carried, overlaps)))
 }
 
 /// No overlapping triangle pair and no boundary self-intersection ([`crate::metrics::overlaps`]).

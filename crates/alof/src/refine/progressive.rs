@@ -586,6 +586,23 @@ fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
     ((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1])).sqrt()
 }
 
+/// `uv` with vertex v at `qv` and u at `qu`.
+fn with_pair(
+    uv: &[[f64; 2]],
+    (v, qv): (u32, [f64; 2]),
+    (u, qu): (u32, [f64; 2]),
+) -> impl Fn(u32) -> [f64; 2] + '_ {
+    move |w| {
+        if w == v {
+            qv
+        } else if w == u {
+            qu
+        } else {
+            uv[w as usize]
+        }
+    }
+}
+
 /// The UVs of a split's two vertices: (the new one, the one it split from).
 type Split = ([f64; 2], [f64; 2]);
 
@@ -648,26 +665,18 @@ impl Level<'_> {
         );
         let mut qu = from;
         for _ in 0..relax_u {
-            let get = |w: u32| {
-                if w == v {
-                    qv
-                } else if w == u {
-                    qu
-                } else {
-                    uv[w as usize]
-                }
-            };
-            qu = self.relaxed(u, get, local, 3);
-            let get = |w: u32| {
-                if w == v {
-                    qv
-                } else if w == u {
-                    qu
-                } else {
-                    uv[w as usize]
-                }
-            };
-            qv = self.relaxed(v, get, local, 3);
+            qu = self.relaxed(
+                u,
+                with_pair(uv, (v, qv), (u, qu)),
+                local,
+                SPLIT_NEWTON_STEPS / 2,
+            );
+            qv = self.relaxed(
+                v,
+                with_pair(uv, (v, qv), (u, qu)),
+                local,
+                SPLIT_NEWTON_STEPS / 2,
+            );
         }
         Ok((qv, qu))
     }
