@@ -311,8 +311,6 @@ fn refine_into(
                 // docs/method.md, "Coarse to fine").
                 report.path = RefinePath::RefinedFromCoarse;
                 report.overlaps_prevented = options.prevent_overlaps;
-                report.iterations = 0;
-                report.energy_history.clear();
                 report.scored = Some(scored);
                 *uv = candidate;
                 return Ok(());
@@ -333,11 +331,7 @@ fn refine_into(
             }
         }
         // Nothing of the attempt stays in the report.
-        report.coarse = None;
-        report.iterations = 0;
-        report.energy_history.clear();
-        report.scaffolds = 0;
-        report.overlaps_prevented = false;
+        *report = RefineReport::empty(report.before.clone());
     }
     // First the Tutte start: guaranteed injective in exact arithmetic, and cheap.
     let tutte_failure = match tutte::tutte_embedding(positions, triangles, loops) {
@@ -523,8 +517,7 @@ fn coarse_to_fine(
     for (&v, &q) in kept.iter().zip(&coarse_uv) {
         uv[v as usize] = q;
     }
-    progressive::prolong(&dec, positions, &mut uv, 0, PROGRESSIVE_SWEEPS)
-        .map_err(Error::Numerical)?;
+    progressive::prolong(&dec, positions, &mut uv, PROGRESSIVE_SWEEPS).map_err(Error::Numerical)?;
     normalize(positions, triangles, &mut uv, false);
     let carried = distortion(positions, triangles, &uv, triangles);
     if !valid(&carried) {
@@ -535,9 +528,7 @@ fn coarse_to_fine(
     }
     // Measured in full (not only tested), so that a kept map's report reuses it.
     let overlaps = crate::metrics::overlaps(&uv, triangles);
-    if options.prevent_overlaps
-        && (overlaps.overlapping_pairs > 0 || overlaps.boundary_intersections > 0)
-    {
+    if options.prevent_overlaps && !overlap_free(&overlaps) {
         return Err(Error::Numerical("the carried map overlaps itself".into()));
     }
     let report = CoarseReport {
@@ -551,7 +542,11 @@ fn coarse_to_fine(
 
 /// No overlapping triangle pair and no boundary self-intersection ([`crate::metrics::overlaps`]).
 pub(crate) fn injective(uv: &[[f64; 2]], triangles: &[[u32; 3]]) -> bool {
-    let o = crate::metrics::overlaps(uv, triangles);
+    overlap_free(&crate::metrics::overlaps(uv, triangles))
+}
+
+/// An overlap report with no overlapping pair and no boundary intersection.
+fn overlap_free(o: &crate::metrics::OverlapReport) -> bool {
     o.overlapping_pairs == 0 && o.boundary_intersections == 0
 }
 
@@ -575,8 +570,9 @@ enum Start {
 /// Runs the refinement on `candidate` (in place, then normalised), records iterations and
 /// energies in `report`, and returns the distortion of the result. From the paper's fold-free
 /// map: the chosen energy, lagged refresh, isotropic steps, the excess stop; from a carried
-/// map the same with the symmetric Dirichlet energy; from a far start of ours: symmetric
-/// Dirichlet, refreshed every iteration, SLIM then Newton. `known_injective`: whether the
+/// map on a chart of 50k vertices or more the same with the symmetric Dirichlet energy; from
+/// a far start of ours, or a carried map on a smaller chart: symmetric Dirichlet, refreshed
+/// every iteration, SLIM then Newton. `known_injective`: whether the
 /// start is globally injective where the caller checked it already (else it is checked here,
 /// where overlaps are prevented).
 fn minimize_and_score(
@@ -589,7 +585,6 @@ fn minimize_and_score(
     report: &mut RefineReport,
 ) -> Result<Distortion, Error> {
     let from_paper = start == Start::Paper;
-    // Near the optimum: the paper's map or a carried one.
     // Near the optimum: the paper's map, or a carried one on a chart large enough that the
     // coupled steps cost much more than the isotropic ones (below that, a carried map is
     // refined to convergence like a far start, and reaches its L²: docs/method.md, "Coarse to

@@ -741,16 +741,14 @@ impl Level<'_> {
 /// Undoes the collapses of `dec` in reverse order, giving every removed vertex a UV (module
 /// docs). `uv` has one entry per fine vertex, set on the coarse ones (fold-free there); the
 /// result is fold-free on the fine triangles. After each split the vertex it split from is
-/// relaxed too; the splits of one round are placed in parallel. Each time the vertex count
-/// has doubled every vertex present is relaxed `level_sweeps` times, and at the end
-/// `final_sweeps` times ([`Level::sweep`]). Fails, naming the vertex, where rounding left no
+/// relaxed too; the splits of one round are placed in parallel. At the end every vertex is
+/// relaxed `sweeps` times ([`Level::sweep`]). Fails, naming the vertex, where rounding left no
 /// valid place.
 pub(crate) fn prolong(
     dec: &Decimation,
     positions: &[[f64; 3]],
     uv: &mut [[f64; 2]],
-    level_sweeps: usize,
-    final_sweeps: usize,
+    sweeps: usize,
 ) -> Result<(), String> {
     use rayon::prelude::*;
     let n = positions.len();
@@ -776,7 +774,6 @@ pub(crate) fn prolong(
     let mut present: Vec<u32> = (0..n as u32)
         .filter(|&v| !dec.removed[v as usize])
         .collect();
-    let mut next_sweep = 2 * present.len();
     let mut placed: Vec<Result<Split, String>> = Vec::new();
     for r in (0..dec.rounds.len()).rev() {
         let first = dec.rounds[r];
@@ -821,12 +818,8 @@ pub(crate) fn prolong(
             uv[u as usize] = qu;
             present.push(v);
         }
-        if present.len() >= next_sweep {
-            level.sweep(&present, uv, level_sweeps, SWEEP_NEWTON_STEPS);
-            next_sweep *= 2;
-        }
     }
-    level.sweep(&present, uv, final_sweeps, SWEEP_NEWTON_STEPS);
+    level.sweep(&present, uv, sweeps, SWEEP_NEWTON_STEPS);
     Ok(())
 }
 
@@ -898,7 +891,7 @@ mod tests {
             let p = mesh.positions[v as usize];
             uv[v as usize] = [p[0], p[1]];
         }
-        prolong(&dec, &mesh.positions, &mut uv, 0, 2).unwrap();
+        prolong(&dec, &mesh.positions, &mut uv, 2).unwrap();
         for t in &mesh.triangles {
             assert!(
                 twice_signed_area_uv(&t.map(|v| uv[v as usize])) > 0.0,
