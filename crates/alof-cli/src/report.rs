@@ -118,6 +118,7 @@ pub struct CoarseJson {
     iterations: usize,
     l2: f64,
     carried_l2: f64,
+    boundary_on_copy: bool,
 }
 
 impl From<&RefineReport> for RefineJson {
@@ -155,6 +156,7 @@ impl From<&RefineReport> for RefineJson {
                 iterations: c.iterations,
                 l2: c.l2,
                 carried_l2: c.carried_l2,
+                boundary_on_copy: c.boundary_on_copy,
             }),
         }
     }
@@ -755,11 +757,16 @@ impl Report {
                 };
                 let coarse = r.coarse.as_ref().map_or(String::new(), |c| {
                     format!(
-                        " (copy: {} vertices, {}, L² {:.4}; carried L² {:.4})",
+                        " (copy: {} vertices, {}, L² {:.4}; carried L² {:.4}{})",
                         c.vertices,
                         plural(c.iterations, "iteration"),
                         c.l2,
-                        c.carried_l2
+                        c.carried_l2,
+                        if c.boundary_on_copy {
+                            ", its boundary on the copy's"
+                        } else {
+                            ""
+                        }
                     )
                 });
                 let _ = writeln!(

@@ -436,25 +436,56 @@ fn a_large_folded_disk_is_refined_coarse_to_fine_as_well_as_from_its_fine_tutte_
 }
 
 #[test]
-fn coarse_to_fine_takes_one_loop_disks_and_leaves_charts_with_holes_to_the_fine_tutte_path() {
+fn coarse_to_fine_takes_disks_with_and_without_holes() {
     for holes in [0, 3] {
         // 14,641 lattice vertices (fewer with holes), flat: the optimum is an isometry.
         let mesh = flat_irregular(120, 120, holes, 5);
         let loops = Topology::build(&mesh).unwrap().boundary_loops().to_vec();
+        assert_eq!(loops.len(), holes + 1);
         let mut uv = folded_flat_map(&mesh, 0.2);
         let mut options = RefineOptions::default();
         options.coarse_to_fine_from = 10_000;
         let report =
             refine_chart(&mesh.positions, &mesh.triangles, &loops, &mut uv, &options).unwrap();
         let d = distortion(&mesh.positions, &mesh.triangles, &uv, &mesh.triangles);
-        assert_eq!((d.flipped, d.zero_area), (0, 0), "{report:?}");
+        let o = alof::metrics::overlaps(&uv, &mesh.triangles);
+        assert_eq!(
+            (
+                d.flipped,
+                d.zero_area,
+                o.overlapping_pairs,
+                o.boundary_intersections
+            ),
+            (0, 0, 0, 0),
+            "{report:?}"
+        );
         assert!(d.l2 < 1.01, "{holes} holes: L² {}", d.l2);
-        if holes == 0 {
-            assert_eq!(report.path, RefinePath::RefinedFromCoarse, "{report:?}");
-            assert!(report.coarse.is_some());
-        } else {
-            assert_eq!(report.path, RefinePath::RefinedFromTutte, "{report:?}");
-            assert!(report.coarse.is_none());
-        }
+        assert_eq!(report.path, RefinePath::RefinedFromCoarse, "{report:?}");
+        assert!(report.coarse.is_some());
     }
+}
+
+/// Where the decimated copy's Tutte start is degenerate, coarse to fine declines and the
+/// chart takes the fine path (here a tube of 5 circumferences, whose fine Tutte start holds).
+#[test]
+fn a_tube_whose_copy_has_a_degenerate_tutte_start_takes_the_fine_path() {
+    let mesh = tube(48, 240, 32.0);
+    let loops = Topology::build(&mesh).unwrap().boundary_loops().to_vec();
+    let mut uv: Vec<[f64; 2]> = mesh
+        .positions
+        .iter()
+        .map(|p| {
+            let s = 1.0 + 0.1 * p[2];
+            let mirror = if p[2] > 16.0 { -1.0 } else { 1.0 };
+            [mirror * p[0] * s, p[1] * s]
+        })
+        .collect();
+    let mut options = RefineOptions::default();
+    options.coarse_to_fine_from = 1000;
+    let report = refine_chart(&mesh.positions, &mesh.triangles, &loops, &mut uv, &options).unwrap();
+    assert!(report.before.flipped > 0);
+    assert_eq!(report.path, RefinePath::RefinedFromTutte, "{report:?}");
+    assert!(report.coarse.is_none());
+    let d = distortion(&mesh.positions, &mesh.triangles, &uv, &mesh.triangles);
+    assert_eq!((d.flipped, d.zero_area), (0, 0));
 }

@@ -247,3 +247,35 @@ fn the_scaffold_removes_the_overlaps_of_hole_capsule() {
     assert_eq!((bounded, flag), (0, true));
     assert!(l2 <= free_l2 * 1.01, "{l2} vs {free_l2}");
 }
+
+/// `bifurcation.off` (a vessel of two loops once cut): its copy's refined boundary presses
+/// against itself, the boundary carried freely crosses it, and the map carried with its
+/// boundary on the copy's is refined to the fine Tutte path's L², fold-free and overlap-free.
+#[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
+fn bifurcation_is_carried_from_its_copy_with_the_boundary_on_the_copys() {
+    use alof::refine::RefinePath;
+    let dir = shared_meshes();
+    let raw = alof::io::read_path(&dir.join("bifurcation.off")).unwrap();
+    let run = |from: usize| {
+        let mut options = Options::default();
+        options.refine.coarse_to_fine_from = from;
+        let r = parameterize(&raw, &options).unwrap();
+        assert_eq!((r.distortion.flipped, r.distortion.zero_area), (0, 0));
+        let o = alof::metrics::overlaps(&r.uv, &r.mesh.mesh.triangles);
+        assert_eq!((o.overlapping_pairs, o.boundary_intersections), (0, 0));
+        assert_eq!(r.charts.len(), 1);
+        (r.charts[0].refine.clone().unwrap(), r.distortion.l2)
+    };
+    let (coarse, l2) = run(10_000);
+    let (fine, fine_l2) = run(usize::MAX);
+    assert_eq!(coarse.path, RefinePath::RefinedFromCoarse, "{coarse:?}");
+    assert_eq!(fine.path, RefinePath::RefinedFromTutte, "{fine:?}");
+    let copy = coarse.coarse.as_ref().unwrap();
+    assert!(copy.boundary_on_copy, "{copy:?}");
+    assert!(coarse.iterations > 0);
+    assert!(
+        l2 <= fine_l2 * 1.005,
+        "L² {l2} against {fine_l2} on the fine path"
+    );
+}

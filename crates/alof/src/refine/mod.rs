@@ -6,9 +6,10 @@
 //!    optimum, so few iterations are needed; otherwise the start is the Tutte embedding of
 //!    [`tutte`] (guaranteed fold-free), scaled to the surface area;
 //! 2. [`slim::minimize`] lowers the symmetric Dirichlet (or ARAP) energy with the boundary free
-//!    and the holes open, never inverting a triangle; a large chart of one loop whose paper map
-//!    folds is done coarse to fine instead (`progressive`): its Tutte start refined on a
-//!    decimated copy, carried back by vertex splits that keep it fold-free, checked injective;
+//!    and the holes open, never inverting a triangle; a large chart whose paper map folds is
+//!    done coarse to fine instead (`progressive`): its Tutte start refined on a decimated copy,
+//!    carried back by vertex splits that keep it fold-free, checked injective (declined where
+//!    the chart's own Tutte start would be degenerate, which asks for a seam);
 //! 3. where the Tutte path fails — mostly because the start is numerically degenerate (a long
 //!    tube or a nearly closed surface shrinks exponentially under a uniform Tutte map, below
 //!    double precision, and the result keeps zero-area triangles), or because the Tutte solve
@@ -100,10 +101,10 @@ pub struct RefineOptions {
     /// ([`crate::metrics::overlaps`]) — a Tutte start never has one — is refined with the
     /// scaffold of `scaffold`, so that it keeps none.
     pub prevent_overlaps: bool,
-    /// Charts of one boundary loop with at least this many vertices whose paper map folds are
-    /// refined coarse to fine (default 10,000; `usize::MAX`: never): the Tutte
-    /// start is refined on a decimated copy and carried back to every vertex
-    /// ([`RefinePath::RefinedFromCoarse`]); where that fails, the chart takes the Tutte path.
+    /// Charts with at least this many vertices whose paper map folds are refined coarse to fine
+    /// (default 10,000; `usize::MAX`: never): the Tutte start is refined on a decimated copy
+    /// and carried back to every vertex ([`RefinePath::RefinedFromCoarse`]); where that fails,
+    /// or where the chart's own Tutte start would be degenerate, the chart takes the Tutte path.
     pub coarse_to_fine_from: usize,
 }
 
@@ -133,9 +134,10 @@ pub enum RefinePath {
     RefinedFromPaper,
     /// The paper's map folded: refined from the Tutte embedding.
     RefinedFromTutte,
-    /// The paper's map folded on a large disk: refined from the Tutte embedding of a decimated
-    /// copy, carried to every vertex (`progressive`), then refined there below
-    /// 250,000 vertices ([`RefineReport::coarse`] has the copy's figures).
+    /// The paper's map folded on a large chart: refined from the Tutte embedding of a decimated
+    /// copy, carried to every vertex (`progressive`), then refined there below 250,000
+    /// vertices, or at any size where its boundary was kept on the copy's
+    /// ([`RefineReport::coarse`] has the copy's figures).
     RefinedFromCoarse,
     /// The paper's map folded and the Tutte start was numerically degenerate: the paper's map
     /// was untangled in place (`untangle`), then refined.
@@ -298,14 +300,15 @@ fn refine_into(
         }
         return Ok(());
     }
-    // The paper's map folds. On a large disk, the Tutte start's refinement on a decimated copy
+    // The paper's map folds. On a large chart, the Tutte start's refinement on a decimated copy
     // first, carried to every vertex; where that fails, the fine Tutte path below.
-    if positions.len() >= options.coarse_to_fine_from && loops.len() == 1 {
+    if positions.len() >= options.coarse_to_fine_from {
         if let Ok((mut candidate, coarse, scored)) =
             coarse_to_fine(positions, triangles, loops, options)
         {
+            let on_copy = coarse.boundary_on_copy;
             report.coarse = Some(coarse);
-            if positions.len() >= FROZEN_WEIGHTS_FROM {
+            if positions.len() >= FROZEN_WEIGHTS_FROM && !on_copy {
                 // Fold-free by construction and checked injective: kept as it is (a global
                 // step costs more here than the whole carrying over; measurements in
                 // docs/method.md, "Coarse to fine").
@@ -417,8 +420,7 @@ fn refine_into(
     Ok(())
 }
 
-/// Charts of one boundary loop from this many vertices whose paper map folds get their start
-/// from a decimated copy (`progressive`; docs/method.md, "Coarse to fine").
+/// Charts from this many vertices whose paper map folds get their start from a decimated copy (`progressive`; docs/method.md, "Coarse to fine").
 pub const PROGRESSIVE_FROM: usize = 10_000;
 
 /// The decimated copy has 1/16 of the chart's vertices, and at least this many (or a quarter
@@ -441,6 +443,10 @@ pub struct CoarseReport {
     pub l2: f64,
     /// L² of the map carried to every vertex, before any fine step.
     pub carried_l2: f64,
+    /// Whether the carried boundary is the copy's (its vertices on the copy's boundary edges):
+    /// where the map carried freely failed (crossed itself, mostly). Such a map is always refined
+    /// further.
+    pub boundary_on_copy: bool,
 }
 
 /// A carried map, the copy's figures, and the map's distortion and overlaps.
@@ -459,7 +465,6 @@ fn coarse_to_fine(
     loops: &[Vec<u32>],
     options: &RefineOptions,
 ) -> Result<Carried, Error> {
-    let n = positions.len();
     // The splits keep positive only the triangles with a 3D frame; a degenerate one (which
     // cleaning drops, but `refine_chart` may be given) takes the fine Tutte path instead.
     if triangles
@@ -470,6 +475,109 @@ fn coarse_to_fine(
             "a degenerate 3D triangle: no coarse to fine".into(),
         ));
     }
+    let CoarseStart {
+        dec,
+        kept,
+        coarse,
+        mut coarse_uv,
+        start,
+    } = coarse_start(positions, triangles, loops)?;
+    // Without untangling, where the chart's own Tutte start is degenerate the fine path fails
+    // and its caller cuts a seam, which a carried map would never get: coarse to fine goes
+    // ahead only where that start holds, predicted from the copy's or, close to the limit,
+    // computed. (With untangling the fine path would refine an untangled map instead.)
+    let predicted = predicted_tutte_smallest(&coarse, &coarse_uv, triangles.len());
+    if !options.untangle && predicted <= TUTTE_MARGIN * crate::metrics::ZERO_AREA_REL_TOL {
+        let mut fine = tutte::tutte_embedding(positions, triangles, loops)?;
+        normalize(positions, triangles, &mut fine, false);
+        if !valid(&distortion(positions, triangles, &fine, triangles)) {
+            return Err(Error::Numerical(format!(
+                "the chart's own Tutte start is numerically degenerate (its smallest triangle \
+                 predicted from the copy at {predicted:.1e} of the map's area)"
+            )));
+        }
+    }
+    let mut coarse_report = RefineReport::empty(start);
+    let refined = minimize_and_score(
+        &coarse.positions,
+        &coarse.triangles,
+        &mut coarse_uv,
+        options,
+        Start::Far,
+        None,
+        &mut coarse_report,
+    )?;
+    if !valid(&refined) {
+        return Err(Error::Numerical(
+            "the decimated copy's refined map folds".into(),
+        ));
+    }
+    let carry = |boundary: progressive::Boundary| -> Result<Carried, Error> {
+        let mut uv = vec![[0.0; 2]; positions.len()];
+        for (&v, &q) in kept.iter().zip(&coarse_uv) {
+            uv[v as usize] = q;
+        }
+        progressive::prolong(&dec, positions, &mut uv, PROGRESSIVE_SWEEPS, boundary)
+            .map_err(Error::Numerical)?;
+        normalize(positions, triangles, &mut uv, false);
+        let carried = distortion(positions, triangles, &uv, triangles);
+        if !valid(&carried) {
+            return Err(Error::Numerical(format!(
+                "the carried map has {} flipped and {} zero-area triangles",
+                carried.flipped, carried.zero_area
+            )));
+        }
+        // Measured in full (not only tested), so that a kept map's report reuses it.
+        let overlaps = crate::metrics::overlaps(&uv, triangles);
+        if options.prevent_overlaps && !overlap_free(&overlaps) {
+            return Err(Error::Numerical("the carried map overlaps itself".into()));
+        }
+        let report = CoarseReport {
+            vertices: kept.len(),
+            iterations: coarse_report.iterations,
+            l2: refined.l2,
+            carried_l2: carried.l2,
+            boundary_on_copy: boundary != progressive::Boundary::Free,
+        };
+        Ok((uv, report, (carried, overlaps)))
+    };
+    // Where the copy's boundary touched itself, the fine boundary's detail may cross it
+    // (`bifurcation.off`: 525 overlapping pairs). Where the free carry fails (so, mostly), the
+    // map is carried again with the boundary on the copy's, off it only at ears (in their 3D
+    // shape, or where that crosses too, flat) and where a fan needs it (on the inner side);
+    // the overlap check above has the last word.
+    carry(progressive::Boundary::Free).or_else(|e| {
+        if options.prevent_overlaps {
+            carry(progressive::Boundary::OnCopy { flat_ears: false })
+                .or_else(|_| carry(progressive::Boundary::OnCopy { flat_ears: true }))
+        } else {
+            Err(e)
+        }
+    })
+}
+
+/// The decimated copy of a chart and its Tutte start.
+struct CoarseStart {
+    dec: progressive::Decimation,
+    /// The chart's vertices kept in the copy, in the copy's order.
+    kept: Vec<u32>,
+    coarse: crate::mesh::TriMesh,
+    /// The copy's Tutte start, normalised (surface units).
+    coarse_uv: Vec<[f64; 2]>,
+    /// Its distortion: fold-free.
+    start: Distortion,
+}
+
+/// The chart decimated to 1/16 of its vertices (at least [`PROGRESSIVE_COARSE_MIN`], or a
+/// quarter) and the copy's Tutte start; an error where the copy has other loops than the chart
+/// or its Tutte start is degenerate (as on the fine chart, a degenerate Tutte start asks for a
+/// seam, not for this).
+fn coarse_start(
+    positions: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    loops: &[Vec<u32>],
+) -> Result<CoarseStart, Error> {
+    let n = positions.len();
     let target = (n / 16).max(PROGRESSIVE_COARSE_MIN.min(n / 4));
     let dec = progressive::decimate(positions, triangles, target);
     let (kept, coarse_triangles) = dec.coarse();
@@ -493,51 +601,51 @@ fn coarse_to_fine(
         &coarse.triangles,
     );
     if !valid(&start) {
-        // As on the fine chart: a degenerate Tutte start asks for a seam, not for this.
         return Err(Error::Numerical(
             "the decimated copy's Tutte start is degenerate".into(),
         ));
     }
-    let mut coarse_report = RefineReport::empty(start);
-    let refined = minimize_and_score(
-        &coarse.positions,
-        &coarse.triangles,
-        &mut coarse_uv,
-        options,
-        Start::Far,
-        None,
-        &mut coarse_report,
-    )?;
-    if !valid(&refined) {
-        return Err(Error::Numerical(
-            "the decimated copy's refined map folds".into(),
-        ));
+    Ok(CoarseStart {
+        dec,
+        kept,
+        coarse,
+        coarse_uv,
+        start,
+    })
+}
+
+/// How far above the zero-area tolerance ([`crate::metrics::ZERO_AREA_REL_TOL`]) the chart's
+/// own Tutte start must be predicted ([`predicted_tutte_smallest`]) for coarse to fine to go
+/// ahead without computing it. On the shared meshes the prediction was 0.036–3.6 times the fine Tutte start's
+/// smallest triangle: optimistic by at most 3.6× (`bifurcation.off`: 1.1e-12 predicted,
+/// 3.2e-13 found), pessimistic by up to 28× (`camelhead.off`).
+const TUTTE_MARGIN: f64 = 100.0;
+
+/// The smallest triangle of the chart's own Tutte start, as a fraction of the map's area,
+/// predicted from the copy's (`coarse_uv` on `coarse`) for a chart of `fine_triangles`: the
+/// copy's smallest fraction times its share of the triangles. The Tutte map's shrinking (of a
+/// hole, of a long part) is a property of the surface, close to the same on both meshes; what
+/// the finer mesh changes is how many triangles share the shrunk region.
+///
+fn predicted_tutte_smallest(
+    coarse: &crate::mesh::TriMesh,
+    coarse_uv: &[[f64; 2]],
+    fine_triangles: usize,
+) -> f64 {
+    smallest_relative_area(coarse_uv, &coarse.triangles) * coarse.triangles.len() as f64
+        / fine_triangles.max(1) as f64
+}
+
+/// The smallest |UV area| of `triangles` over their total |UV area| (1 for no triangle).
+fn smallest_relative_area(uv: &[[f64; 2]], triangles: &[[u32; 3]]) -> f64 {
+    if triangles.is_empty() {
+        return 1.0;
     }
-    let mut uv = vec![[0.0; 2]; positions.len()];
-    for (&v, &q) in kept.iter().zip(&coarse_uv) {
-        uv[v as usize] = q;
-    }
-    progressive::prolong(&dec, positions, &mut uv, PROGRESSIVE_SWEEPS).map_err(Error::Numerical)?;
-    normalize(positions, triangles, &mut uv, false);
-    let carried = distortion(positions, triangles, &uv, triangles);
-    if !valid(&carried) {
-        return Err(Error::Numerical(format!(
-            "the carried map has {} flipped and {} zero-area triangles",
-            carried.flipped, carried.zero_area
-        )));
-    }
-    // Measured in full (not only tested), so that a kept map's report reuses it.
-    let overlaps = crate::metrics::overlaps(&uv, triangles);
-    if options.prevent_overlaps && !overlap_free(&overlaps) {
-        return Err(Error::Numerical("the carried map overlaps itself".into()));
-    }
-    let report = CoarseReport {
-        vertices: kept.len(),
-        iterations: coarse_report.iterations,
-        l2: refined.l2,
-        carried_l2: carried.l2,
-    };
-    Ok((uv, report, (carried, overlaps)))
+    let (smallest, sum) = triangles
+        .iter()
+        .map(|t| crate::geom::twice_signed_area_uv(&t.map(|v| uv[v as usize])).abs())
+        .fold((f64::INFINITY, 0.0), |(m, s), a| (m.min(a), s + a));
+    smallest / sum
 }
 
 /// No overlapping triangle pair and no boundary self-intersection ([`crate::metrics::overlaps`]).
@@ -649,4 +757,41 @@ fn minimize_and_score(
     report.scaffolds = outcome.scaffold_rebuilds;
     report.energy_history = outcome.energy_history;
     Ok(distortion(positions, triangles, candidate, triangles))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::Topology;
+    use crate::shapes::{flat_irregular, spherical_cap};
+
+    /// The copy's Tutte start predicts the chart's own smallest Tutte triangle within the range
+    /// the guard of coarse to fine ([`TUTTE_MARGIN`]) allows for: on a flat disk with holes
+    /// (whose virtual fans shrink them) and on a strongly curved cap.
+    #[test]
+    fn the_copy_predicts_the_fine_tutte_starts_smallest_triangle() {
+        for (name, mesh) in [
+            ("flat, 3 holes", flat_irregular(120, 120, 3, 5)),
+            ("cap 2.2 rad", spherical_cap(1.0, 2.2, 80)),
+        ] {
+            let loops = Topology::build(&mesh).unwrap().boundary_loops().to_vec();
+            let copy = coarse_start(&mesh.positions, &mesh.triangles, &loops).unwrap();
+            let predicted =
+                predicted_tutte_smallest(&copy.coarse, &copy.coarse_uv, mesh.triangles.len());
+            let mut fine =
+                tutte::tutte_embedding(&mesh.positions, &mesh.triangles, &loops).unwrap();
+            normalize(&mesh.positions, &mesh.triangles, &mut fine, false);
+            let actual = smallest_relative_area(&fine, &mesh.triangles);
+            // Not optimistic here (0.46 and 0.084 measured; without the copy's share of the
+            // triangles, a quarter here, the first would be 1.8), and pessimistic by less than
+            // 30× (the guard computes the fine start only close to the limit).
+            let ratio = predicted / actual;
+            assert!(
+                (0.03..1.0).contains(&ratio),
+                "{name}: predicted {predicted:e}, found {actual:e} ({} of {} vertices in the copy)",
+                copy.kept.len(),
+                mesh.positions.len()
+            );
+        }
+    }
 }

@@ -23,8 +23,10 @@
 //!    valid, else in that cone, and takes a few damped Newton steps on the symmetric Dirichlet
 //!    energy of its triangles, each step shortened to keep every area positive.
 //!
-//! The result is fold-free but not known to be overlap-free at the boundary; the caller checks
-//! it ([`super::injective`]) and refines it with the scaffold as any fold-free start.
+//! The result is fold-free but not known to be overlap-free at the boundary: where the copy's
+//! boundary touched itself, the finer boundary's detail may cross it. The caller checks it
+//! ([`super::injective`]) and, where it overlaps, carries the map again with the boundary
+//! kept on the copy's ([`Boundary::OnCopy`]), which holds it off such crossings.
 
 use super::energy::triangle_frame;
 use crate::geom::{cross3, dot3, norm3, sub3};
@@ -59,6 +61,9 @@ pub(crate) struct Decimation {
     corners: Vec<[u32; 3]>,
     alive: Vec<bool>,
     removed: Vec<bool>,
+    /// Whether each vertex is on the boundary (at every level: a collapse keeps an interior
+    /// vertex interior).
+    boundary: Vec<bool>,
     /// The first step of each round; no collapse of a round has its u or v in the closed
     /// neighbourhood of another's ([`decimate`]), so their splits are independent.
     rounds: Vec<usize>,
@@ -343,6 +348,7 @@ pub(crate) fn decimate(
         corners: state.corners,
         alive: state.alive,
         removed: state.removed,
+        boundary: state.boundary,
     }
 }
 
@@ -524,6 +530,99 @@ fn relax(corners: &[Corner], mut q: [f64; 2], scale: f64, steps: usize) -> [f64;
     q
 }
 
+/// [`relax`] restricted to the line q + s·`dir`: damped Newton steps on s (the energy's
+/// gradient and Hessian along `dir`), each shortened to keep every triangle positive.
+fn relax_along(
+    corners: &[Corner],
+    mut q: [f64; 2],
+    dir: [f64; 2],
+    scale: f64,
+    steps: usize,
+) -> [f64; 2] {
+    let Some((mut e, mut g, mut h)) = local_energy(corners, q) else {
+        return q;
+    };
+    for _ in 0..steps {
+        let slope1 = g[0] * dir[0] + g[1] * dir[1];
+        let curv = dir[0] * (h[0][0] * dir[0] + h[0][1] * dir[1])
+            + dir[1] * (h[1][0] * dir[0] + h[1][1] * dir[1]);
+        if curv.is_nan() || curv <= 0.0 {
+            break;
+        }
+        let d = [-slope1 / curv * dir[0], -slope1 / curv * dir[1]];
+        let slope = g[0] * d[0] + g[1] * d[1];
+        if slope.is_nan() || slope >= 0.0 {
+            break;
+        }
+        let mut s = step_bound(corners, q, d);
+        let mut moved = false;
+        for _ in 0..30 {
+            let p = [q[0] + s * d[0], q[1] + s * d[1]];
+            if let Some((ep, gp, hp)) = local_energy(corners, p)
+                && ep <= e + 1e-4 * s * slope
+            {
+                (q, e, g, h) = (p, ep, gp, hp);
+                moved = true;
+                break;
+            }
+            s *= 0.5;
+        }
+        if !moved || s * d[0].hypot(d[1]) < 1e-8 * scale {
+            break;
+        }
+    }
+    q
+}
+
+/// A point of the open segment from `a` to `b` at which every triangle of `corners` is
+/// positive (det J is affine along it): the middle of the interval where all are, `None`
+/// where that interval is empty or rounding leaves its middle degenerate.
+fn valid_on_segment(corners: &[Corner], a: [f64; 2], b: [f64; 2]) -> Option<[f64; 2]> {
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    for c in corners {
+        let d0 = det(c.jacobian(a));
+        let d1 = det(c.jacobian(b));
+        if d0 > 0.0 && d1 < d0 {
+            hi = hi.min(d0 / (d0 - d1));
+        } else if d0 <= 0.0 {
+            if d1 <= 0.0 {
+                return None;
+            }
+            lo = lo.max(-d0 / (d1 - d0));
+        }
+    }
+    if lo >= hi {
+        return None;
+    }
+    let s = 0.5 * (lo + hi);
+    let q = [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])];
+    corners
+        .iter()
+        .all(|c| {
+            let j = c.jacobian(q);
+            let f2 = j[0][0] * j[0][0] + j[0][1] * j[0][1] + j[1][0] * j[1][0] + j[1][1] * j[1][1];
+            det(j) > 1e-9 * f2
+        })
+        .then_some(q)
+}
+
+/// How the splits treat the chart's boundary.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Boundary {
+    /// Boundary vertices placed and relaxed as the others: the carried boundary follows the
+    /// surface's, and may cross itself where the copy's boundary touched itself.
+    Free,
+    /// Boundary vertices on the copy's boundary where they can be: a new one on the copy's
+    /// boundary edge it splits, relaxed along it, none moved afterwards. Where every boundary
+    /// vertex is on the copy's polygon, a fold-free carried map of an injective copy's map is
+    /// injective too. Two exceptions leave it: an ear (a boundary vertex whose one triangle has
+    /// the copy's edge as its third side) sticks out of the edge, in its 3D shape, or, with
+    /// `flat_ears`, by a hundredth of the edge; and a vertex whose fan no point of the edge
+    /// makes positive goes on the edge's inner side (kept in that half-plane, not clear of
+    /// every other part of the boundary). The caller checks the result for overlaps.
+    OnCopy { flat_ears: bool },
+}
+
 /// A triangle's barycentric gradients and 3D area for its current corners (zero for a
 /// degenerate one, which carries no energy and no constraint).
 type Frame = ([[f64; 2]; 3], f64);
@@ -613,6 +712,10 @@ struct Level<'a> {
     corners: Vec<[u32; 3]>,
     frames: Vec<Frame>,
     around: Vec<Vec<u32>>,
+    /// The boundary vertices that stay on the copy's boundary ([`Boundary::OnCopy`]).
+    pinned: Option<&'a [bool]>,
+    /// Ears a hundredth of their edge high instead of in their 3D shape.
+    flat_ears: bool,
 }
 
 impl Level<'_> {
@@ -636,8 +739,66 @@ impl Level<'_> {
         relax(local, q, distance(centre, q).max(1e-300), steps)
     }
 
+    /// Whether `w` stays where it is ([`Boundary::OnCopy`]).
+    fn is_pinned(&self, w: u32) -> bool {
+        self.pinned.is_some_and(|p| p[w as usize])
+    }
+
+    /// v's other boundary neighbour than `u` (v on the boundary, its triangles given back):
+    /// the one whose edge to v has one triangle.
+    fn other_boundary_neighbour(&self, v: u32, u: u32) -> Option<u32> {
+        let mut seen: Vec<(u32, u32)> = Vec::new();
+        for &t in &self.around[v as usize] {
+            for x in self.corners[t as usize] {
+                if x != v {
+                    match seen.iter_mut().find(|(y, _)| *y == x) {
+                        Some((_, k)) => *k += 1,
+                        None => seen.push((x, 1)),
+                    }
+                }
+            }
+        }
+        seen.into_iter()
+            .find(|&(x, k)| k == 1 && x != u)
+            .map(|(x, _)| x)
+    }
+
+    /// A [`Corner`] whose determinant is positive exactly where v lies on the inner side of
+    /// the copy's boundary edge from u to w (v's boundary neighbours, v split from u): v's
+    /// triangle with w, (v, w, y), was (u, w, y) on the copy, and its corners with v read as u
+    /// and y as v give the triangle (u, w, v) in that orientation. Its frame is that
+    /// triangle's 3D one (only the sign of its determinant matters), its area 0 (no energy).
+    fn inner_side(&self, v: u32, u: u32, w: u32, uv: &[[f64; 2]]) -> Result<Corner, String> {
+        let t = self.around[v as usize]
+            .iter()
+            .copied()
+            .find(|&t| self.corners[t as usize].contains(&w))
+            .ok_or_else(|| format!("boundary vertex {v} has no triangle with {w}"))?;
+        let (grad, area) = &self.frames[t as usize];
+        if *area == 0.0 {
+            return Err(format!("triangle {t} is degenerate in 3D"));
+        }
+        let mut corner = Corner {
+            g: [0.0; 2],
+            c: [[0.0; 2]; 2],
+            area: 0.0,
+        };
+        for (&x, gi) in self.corners[t as usize].iter().zip(grad) {
+            if x == v || x == w {
+                let q = uv[if x == v { u } else { w } as usize];
+                for (row, qr) in corner.c.iter_mut().zip(q) {
+                    row[0] += qr * gi[0];
+                    row[1] += qr * gi[1];
+                }
+            } else {
+                corner.g = *gi;
+            }
+        }
+        Ok(corner)
+    }
+
     /// Split `v` from `u` (the topology already undone): v's place (module docs), then u and
-    /// v relaxed `relax_u` times in turn. Returns (UV of v, UV of u).
+    /// v relaxed `relax_u` times in turn (a pinned one not). Returns (UV of v, UV of u).
     fn split(
         &self,
         v: u32,
@@ -655,6 +816,70 @@ impl Level<'_> {
             |w| uv[w as usize],
             local,
         );
+        if self.is_pinned(v) {
+            // On the copy's boundary edge from u to v's other boundary neighbour w, which v
+            // was collapsed into: placed there, relaxed along it, and u left where it is.
+            // Where no point of that edge makes v's fan positive (a fan not star-shaped from
+            // it), v is placed as an interior vertex would be, off the edge.
+            let w = self
+                .other_boundary_neighbour(v, u)
+                .ok_or_else(|| format!("boundary vertex {v} has no second boundary edge"))?;
+            let to = uv[w as usize];
+            if let Some(start) = valid_on_segment(local, from, to) {
+                let along = [to[0] - from[0], to[1] - from[1]];
+                let qv = relax_along(
+                    local,
+                    start,
+                    along,
+                    distance(from, to).max(1e-300),
+                    SPLIT_NEWTON_STEPS,
+                );
+                return Ok((qv, from));
+            }
+            // It must then stay on the inner side of that edge, where the copy's triangle on
+            // it lies: the triangle (u, w, v) in the orientation of the copy's triangle
+            // (u, w, y) joins v's as one more constraint. An ear (v's one triangle is
+            // (u, w, v), the copy's edge its third side) must stick out instead
+            // ([`Boundary::OnCopy`]), and is not relaxed: that would push it further out.
+            if let [t] = self.around[v as usize][..]
+                && self.corners[t as usize].contains(&u)
+                && self.corners[t as usize].contains(&w)
+            {
+                let [pu, pw, pv] = [u, w, v].map(|x| self.positions[x as usize]);
+                let base = sub3(pw, pu);
+                let len2 = dot3(base, base);
+                let (along, high) = if self.flat_ears || len2 == 0.0 {
+                    (0.5, 0.01)
+                } else {
+                    let rel = sub3(pv, pu);
+                    (dot3(rel, base) / len2, norm3(cross3(rel, base)) / len2)
+                };
+                let d = [to[0] - from[0], to[1] - from[1]];
+                // The outward side is where the ear is positive.
+                for side in [1.0, -1.0] {
+                    let q = [
+                        from[0] + along * d[0] - side * high * d[1],
+                        from[1] + along * d[1] + side * high * d[0],
+                    ];
+                    if local.iter().all(|c| det(c.jacobian(q)) > 0.0) {
+                        return Ok((q, from));
+                    }
+                }
+                return Err(format!("no fold-free place for the ear vertex {v}"));
+            }
+            local.push(self.inner_side(v, u, w, uv)?);
+            let start = valid_start(local, centre, from).ok_or_else(|| {
+                format!("no fold-free place for boundary vertex {v} between {u} and {w}")
+            })?;
+            // Relaxed with that constraint as a barrier (it carries no energy).
+            let qv = relax(
+                local,
+                start,
+                distance(centre, from).max(1e-300),
+                SPLIT_NEWTON_STEPS,
+            );
+            return Ok((qv, from));
+        }
         let start = valid_start(local, centre, from)
             .ok_or_else(|| format!("no fold-free place for vertex {v} when split from {u}"))?;
         let mut qv = relax(
@@ -664,6 +889,7 @@ impl Level<'_> {
             SPLIT_NEWTON_STEPS,
         );
         let mut qu = from;
+        let relax_u = if self.is_pinned(u) { 0 } else { relax_u };
         for _ in 0..relax_u {
             qu = self.relaxed(
                 u,
@@ -692,7 +918,7 @@ impl Level<'_> {
         // sweep turn at the end).
         let mut colour = vec![u8::MAX; uv.len()];
         let mut classes: Vec<Vec<u32>> = Vec::new();
-        for &w in present {
+        for &w in present.iter().filter(|&&w| !self.is_pinned(w)) {
             let mut used: u64 = 0;
             for &t in &self.around[w as usize] {
                 for x in self.corners[t as usize] {
@@ -742,13 +968,15 @@ impl Level<'_> {
 /// docs). `uv` has one entry per fine vertex, set on the coarse ones (fold-free there); the
 /// result is fold-free on the fine triangles. After each split the vertex it split from is
 /// relaxed too; the splits of one round are placed in parallel. At the end every vertex is
-/// relaxed `sweeps` times ([`Level::sweep`]). Fails, naming the vertex, where rounding left no
-/// valid place.
+/// relaxed `sweeps` times ([`Level::sweep`]). With [`Boundary::OnCopy`] the boundary
+/// vertices are placed by the copy's boundary (see there) and relaxed only when placed.
+/// Fails, naming the vertex, where rounding left no valid place.
 pub(crate) fn prolong(
     dec: &Decimation,
     positions: &[[f64; 3]],
     uv: &mut [[f64; 2]],
     sweeps: usize,
+    boundary: Boundary,
 ) -> Result<(), String> {
     use rayon::prelude::*;
     let n = positions.len();
@@ -770,6 +998,8 @@ pub(crate) fn prolong(
         corners,
         frames,
         around,
+        pinned: matches!(boundary, Boundary::OnCopy { .. }).then_some(&dec.boundary[..]),
+        flat_ears: boundary == Boundary::OnCopy { flat_ears: true },
     };
     let mut present: Vec<u32> = (0..n as u32)
         .filter(|&v| !dec.removed[v as usize])
@@ -891,7 +1121,7 @@ mod tests {
             let p = mesh.positions[v as usize];
             uv[v as usize] = [p[0], p[1]];
         }
-        prolong(&dec, &mesh.positions, &mut uv, 2).unwrap();
+        prolong(&dec, &mesh.positions, &mut uv, 2, Boundary::Free).unwrap();
         for t in &mesh.triangles {
             assert!(
                 twice_signed_area_uv(&t.map(|v| uv[v as usize])) > 0.0,
@@ -907,6 +1137,66 @@ mod tests {
             .fold(0.0, f64::max);
         // The lattice spacing is 1/90.
         assert!(far < 0.5 / 90.0, "a vertex lies {far} from its place");
+    }
+
+    #[test]
+    fn splits_on_the_copys_boundary_keep_every_boundary_vertex_on_its_polygon() {
+        // A curved chart (a cap), its copy mapped by the copy's own orthographic projection:
+        // carried with the boundary on the copy's, every fine boundary vertex lies on a copy
+        // boundary edge, and the map is fold-free and overlap-free.
+        let mesh = crate::shapes::spherical_cap(1.0, 1.2, 40);
+        let n = mesh.n_vertices();
+        let dec = decimate(&mesh.positions, &mesh.triangles, n / 8);
+        let (kept, coarse_triangles) = dec.coarse();
+        let mut uv = vec![[f64::NAN; 2]; n];
+        for &v in &kept {
+            let p = mesh.positions[v as usize];
+            uv[v as usize] = [p[0], p[1]];
+        }
+        let polygon: Vec<[[f64; 2]; 2]> = super::super::scaffold::boundary_edges(&coarse_triangles)
+            .iter()
+            .map(|e| e.map(|c| uv[kept[c as usize] as usize]))
+            .collect();
+        prolong(
+            &dec,
+            &mesh.positions,
+            &mut uv,
+            2,
+            Boundary::OnCopy { flat_ears: false },
+        )
+        .unwrap();
+        for t in &mesh.triangles {
+            assert!(
+                twice_signed_area_uv(&t.map(|v| uv[v as usize])) > 0.0,
+                "{t:?} folds"
+            );
+        }
+        let on_polygon = |q: [f64; 2]| {
+            polygon
+                .iter()
+                .map(|[a, b]| {
+                    let d = [b[0] - a[0], b[1] - a[1]];
+                    let s = (((q[0] - a[0]) * d[0] + (q[1] - a[1]) * d[1])
+                        / (d[0] * d[0] + d[1] * d[1]))
+                        .clamp(0.0, 1.0);
+                    distance(q, [a[0] + s * d[0], a[1] + s * d[1]])
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        let fine_boundary = super::super::scaffold::boundary_edges(&mesh.triangles);
+        assert!(fine_boundary.len() > polygon.len());
+        for e in &fine_boundary {
+            let off = on_polygon(uv[e[0] as usize]);
+            assert!(
+                off < 1e-12,
+                "boundary vertex {} is {off} off the copy's boundary",
+                e[0]
+            );
+        }
+        let o = crate::metrics::overlaps(&uv, &mesh.triangles);
+        assert_eq!((o.overlapping_pairs, o.boundary_intersections), (0, 0));
+        let d = distortion(&mesh.positions, &mesh.triangles, &uv, &mesh.triangles);
+        assert!(d.l2 < 1.2, "L² {}", d.l2);
     }
 
     #[test]
