@@ -383,6 +383,27 @@ fn frozen_weights_reach_the_refreshed_steps_stretch_from_a_near_isometric_start(
     assert!(l2_frozen < d0.l2 - 0.01, "{l2_frozen} from {}", d0.l2);
 }
 
+/// The distortion of `uv`, asserted fold-free and overlap-free (`report` names the run).
+fn fold_free_and_injective(
+    mesh: &TriMesh,
+    uv: &[[f64; 2]],
+    report: &alof::refine::RefineReport,
+) -> alof::metrics::Distortion {
+    let d = distortion(&mesh.positions, &mesh.triangles, uv, &mesh.triangles);
+    let o = alof::metrics::overlaps(uv, &mesh.triangles);
+    assert_eq!(
+        (
+            d.flipped,
+            d.zero_area,
+            o.overlapping_pairs,
+            o.boundary_intersections
+        ),
+        (0, 0, 0, 0),
+        "{report:?}"
+    );
+    d
+}
+
 #[test]
 fn a_large_folded_disk_is_refined_coarse_to_fine_as_well_as_from_its_fine_tutte_start() {
     // Strongly curved (a 2.2 rad cap), 19,441 vertices, one loop; the start folds along x = 0.
@@ -395,18 +416,7 @@ fn a_large_folded_disk_is_refined_coarse_to_fine_as_well_as_from_its_fine_tutte_
         options.coarse_to_fine_from = from;
         let report =
             refine_chart(&mesh.positions, &mesh.triangles, &loops, &mut uv, &options).unwrap();
-        let d = distortion(&mesh.positions, &mesh.triangles, &uv, &mesh.triangles);
-        let o = alof::metrics::overlaps(&uv, &mesh.triangles);
-        assert_eq!(
-            (
-                d.flipped,
-                d.zero_area,
-                o.overlapping_pairs,
-                o.boundary_intersections
-            ),
-            (0, 0, 0, 0),
-            "{report:?}"
-        );
+        let d = fold_free_and_injective(&mesh, &uv, &report);
         (report, d)
     };
     let (coarse, by_coarse) = run(10_000);
@@ -447,18 +457,7 @@ fn coarse_to_fine_takes_disks_with_and_without_holes() {
         options.coarse_to_fine_from = 10_000;
         let report =
             refine_chart(&mesh.positions, &mesh.triangles, &loops, &mut uv, &options).unwrap();
-        let d = distortion(&mesh.positions, &mesh.triangles, &uv, &mesh.triangles);
-        let o = alof::metrics::overlaps(&uv, &mesh.triangles);
-        assert_eq!(
-            (
-                d.flipped,
-                d.zero_area,
-                o.overlapping_pairs,
-                o.boundary_intersections
-            ),
-            (0, 0, 0, 0),
-            "{report:?}"
-        );
+        let d = fold_free_and_injective(&mesh, &uv, &report);
         assert!(d.l2 < 1.01, "{holes} holes: L² {}", d.l2);
         assert_eq!(report.path, RefinePath::RefinedFromCoarse, "{report:?}");
         assert!(report.coarse.is_some());

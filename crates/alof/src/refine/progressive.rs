@@ -496,16 +496,51 @@ fn valid_start(corners: &[Corner], centre: [f64; 2], from: [f64; 2]) -> Option<[
 /// Damped Newton steps on [`local_energy`] from a valid q; every step is shortened to keep
 /// each triangle positive and backtracked to lower the energy. `scale` is a length of the
 /// neighbourhood (the stop test).
-fn relax(corners: &[Corner], mut q: [f64; 2], scale: f64, steps: usize) -> [f64; 2] {
+fn relax(corners: &[Corner], q: [f64; 2], scale: f64, steps: usize) -> [f64; 2] {
+    descend(corners, q, scale, steps, |g, h| {
+        let dd = h[0][0] * h[1][1] - h[0][1] * h[1][0];
+        [
+            -(h[1][1] * g[0] - h[0][1] * g[1]) / dd,
+            -(h[0][0] * g[1] - h[1][0] * g[0]) / dd,
+        ]
+    })
+}
+
+/// [`relax`] restricted to the line q + s·`dir`: damped Newton steps on s (the energy's
+/// gradient and Hessian along `dir`), each shortened to keep every triangle positive.
+fn relax_along(
+    corners: &[Corner],
+    q: [f64; 2],
+    dir: [f64; 2],
+    scale: f64,
+    steps: usize,
+) -> [f64; 2] {
+    descend(corners, q, scale, steps, |g, h| {
+        let slope = g[0] * dir[0] + g[1] * dir[1];
+        let curv = dir[0] * (h[0][0] * dir[0] + h[0][1] * dir[1])
+            + dir[1] * (h[1][0] * dir[0] + h[1][1] * dir[1]);
+        // A non-positive curvature gives a NaN or ascending step, which ends the descent.
+        let t = if curv > 0.0 { -slope / curv } else { f64::NAN };
+        [t * dir[0], t * dir[1]]
+    })
+}
+
+/// Up to `steps` descent steps on [`local_energy`] from a valid q along the directions
+/// `newton` gives for the gradient and Hessian there: each shortened to keep every triangle
+/// positive and backtracked (Armijo) to lower the energy; it stops at the first direction
+/// that does not descend, or a step shorter than 1e-8 · `scale`.
+fn descend(
+    corners: &[Corner],
+    mut q: [f64; 2],
+    scale: f64,
+    steps: usize,
+    newton: impl Fn([f64; 2], [[f64; 2]; 2]) -> [f64; 2],
+) -> [f64; 2] {
     let Some((mut e, mut g, mut h)) = local_energy(corners, q) else {
         return q;
     };
     for _ in 0..steps {
-        let dd = h[0][0] * h[1][1] - h[0][1] * h[1][0];
-        let dir = [
-            -(h[1][1] * g[0] - h[0][1] * g[1]) / dd,
-            -(h[0][0] * g[1] - h[1][0] * g[0]) / dd,
-        ];
+        let dir = newton(g, h);
         let slope = g[0] * dir[0] + g[1] * dir[1];
         if slope.is_nan() || slope >= 0.0 {
             break;
@@ -524,50 +559,6 @@ fn relax(corners: &[Corner], mut q: [f64; 2], scale: f64, steps: usize) -> [f64;
             s *= 0.5;
         }
         if !moved || s * dir[0].hypot(dir[1]) < 1e-8 * scale {
-            break;
-        }
-    }
-    q
-}
-
-/// [`relax`] restricted to the line q + s·`dir`: damped Newton steps on s (the energy's
-/// gradient and Hessian along `dir`), each shortened to keep every triangle positive.
-fn relax_along(
-    corners: &[Corner],
-    mut q: [f64; 2],
-    dir: [f64; 2],
-    scale: f64,
-    steps: usize,
-) -> [f64; 2] {
-    let Some((mut e, mut g, mut h)) = local_energy(corners, q) else {
-        return q;
-    };
-    for _ in 0..steps {
-        let slope1 = g[0] * dir[0] + g[1] * dir[1];
-        let curv = dir[0] * (h[0][0] * dir[0] + h[0][1] * dir[1])
-            + dir[1] * (h[1][0] * dir[0] + h[1][1] * dir[1]);
-        if curv.is_nan() || curv <= 0.0 {
-            break;
-        }
-        let d = [-slope1 / curv * dir[0], -slope1 / curv * dir[1]];
-        let slope = g[0] * d[0] + g[1] * d[1];
-        if slope.is_nan() || slope >= 0.0 {
-            break;
-        }
-        let mut s = step_bound(corners, q, d);
-        let mut moved = false;
-        for _ in 0..30 {
-            let p = [q[0] + s * d[0], q[1] + s * d[1]];
-            if let Some((ep, gp, hp)) = local_energy(corners, p)
-                && ep <= e + 1e-4 * s * slope
-            {
-                (q, e, g, h) = (p, ep, gp, hp);
-                moved = true;
-                break;
-            }
-            s *= 0.5;
-        }
-        if !moved || s * d[0].hypot(d[1]) < 1e-8 * scale {
             break;
         }
     }
