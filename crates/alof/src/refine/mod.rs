@@ -420,7 +420,8 @@ fn refine_into(
     Ok(())
 }
 
-/// Charts from this many vertices whose paper map folds get their start from a decimated copy (`progressive`; docs/method.md, "Coarse to fine").
+/// Charts from this many vertices whose paper map folds get their start from a decimated copy
+/// (`progressive`; docs/method.md, "Coarse to fine").
 pub const PROGRESSIVE_FROM: usize = 10_000;
 
 /// The decimated copy has 1/16 of the chart's vertices, and at least this many (or a quarter
@@ -486,8 +487,10 @@ fn coarse_to_fine(
     // and its caller cuts a seam, which a carried map would never get: coarse to fine goes
     // ahead only where that start holds, predicted from the copy's or, close to the limit,
     // computed. (With untangling the fine path would refine an untangled map instead.)
-    let predicted = predicted_tutte_smallest(&coarse, &coarse_uv, triangles.len());
-    if !options.untangle && predicted <= TUTTE_MARGIN * crate::metrics::ZERO_AREA_REL_TOL {
+    let predicted = (!options.untangle)
+        .then(|| predicted_tutte_smallest(&coarse, &coarse_uv, triangles.len()))
+        .filter(|&p| p <= TUTTE_MARGIN * crate::metrics::ZERO_AREA_REL_TOL);
+    if let Some(predicted) = predicted {
         let mut fine = tutte::tutte_embedding(positions, triangles, loops)?;
         normalize(positions, triangles, &mut fine, false);
         if !valid(&distortion(positions, triangles, &fine, triangles)) {
@@ -616,9 +619,9 @@ fn coarse_start(
 
 /// How far above the zero-area tolerance ([`crate::metrics::ZERO_AREA_REL_TOL`]) the chart's
 /// own Tutte start must be predicted ([`predicted_tutte_smallest`]) for coarse to fine to go
-/// ahead without computing it. On the shared meshes the prediction was 0.036–3.6 times the fine Tutte start's
-/// smallest triangle: optimistic by at most 3.6× (`bifurcation.off`: 1.1e-12 predicted,
-/// 3.2e-13 found), pessimistic by up to 28× (`camelhead.off`).
+/// ahead without computing it. On the shared meshes the prediction was 0.036–3.6 times the
+/// fine Tutte start's smallest triangle: optimistic by at most 3.6× (`bifurcation.off`:
+/// 1.1e-12 predicted, 3.2e-13 found), pessimistic by up to 28× (`camelhead.off`).
 const TUTTE_MARGIN: f64 = 100.0;
 
 /// The smallest triangle of the chart's own Tutte start, as a fraction of the map's area,
@@ -626,7 +629,6 @@ const TUTTE_MARGIN: f64 = 100.0;
 /// copy's smallest fraction times its share of the triangles. The Tutte map's shrinking (of a
 /// hole, of a long part) is a property of the surface, close to the same on both meshes; what
 /// the finer mesh changes is how many triangles share the shrunk region.
-///
 fn predicted_tutte_smallest(
     coarse: &crate::mesh::TriMesh,
     coarse_uv: &[[f64; 2]],

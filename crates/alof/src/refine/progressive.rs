@@ -374,6 +374,21 @@ fn det(j: [[f64; 2]; 2]) -> f64 {
     j[0][0] * j[1][1] - j[0][1] * j[1][0]
 }
 
+/// ‖J‖²_F.
+fn frobenius2(j: [[f64; 2]; 2]) -> f64 {
+    j[0][0] * j[0][0] + j[0][1] * j[0][1] + j[1][0] * j[1][0] + j[1][1] * j[1][1]
+}
+
+/// Every triangle of `corners` positive at q with a margin: det J > 1e-9 ‖J‖²_F (scale-free;
+/// an isometry has 1/2), so that rounding cannot pass a degenerate place (a boundary vertex
+/// with one triangle, whose neighbours' centre is on the segment between them).
+fn positive_with_margin(corners: &[Corner], q: [f64; 2]) -> bool {
+    corners.iter().all(|c| {
+        let j = c.jacobian(q);
+        det(j) > 1e-9 * frobenius2(j)
+    })
+}
+
 /// Symmetric Dirichlet energy Σ A (‖J‖² + ‖J⁻¹‖²) of a vertex's triangles at its UV q, its
 /// gradient and its Hessian (2×2, exact where positive definite, else without the β cross
 /// terms, which leaves a positive definite matrix);
@@ -394,7 +409,7 @@ fn local_energy(corners: &[Corner], q: [f64; 2]) -> Option<(f64, [f64; 2], [[f64
         if d.is_nan() || d <= 0.0 {
             return None;
         }
-        let f2 = j[0][0] * j[0][0] + j[0][1] * j[0][1] + j[1][0] * j[1][0] + j[1][1] * j[1][1];
+        let f2 = frobenius2(j);
         let inv_d = 1.0 / d;
         let inv_d2 = inv_d * inv_d;
         e += c.area * f2 * (1.0 + inv_d2);
@@ -443,20 +458,10 @@ fn step_bound(corners: &[Corner], q: [f64; 2], dir: [f64; 2]) -> f64 {
 /// positive: the centre `centre` of the neighbours where it is valid, else a point in the cone
 /// of valid directions at `from`. `None` where rounding left none.
 fn valid_start(corners: &[Corner], centre: [f64; 2], from: [f64; 2]) -> Option<[f64; 2]> {
-    // Positive with a margin: det J > 1e-9 ‖J‖²_F (scale-free; an isometry has 1/2), so that
-    // rounding cannot pass a degenerate place (a boundary vertex with one triangle, whose
-    // neighbours' centre is on the segment between them).
-    let positive = |q: [f64; 2]| {
-        corners.iter().all(|c| {
-            let j = c.jacobian(q);
-            let f2 = j[0][0] * j[0][0] + j[0][1] * j[0][1] + j[1][0] * j[1][0] + j[1][1] * j[1][1];
-            det(j) > 1e-9 * f2
-        })
-    };
     if corners.is_empty() {
         return None;
     }
-    if positive(centre) {
+    if positive_with_margin(corners, centre) {
         return Some(centre);
     }
     // Each triangle's det is affine in q, and those positive at `from` stay so for short
@@ -468,10 +473,8 @@ fn valid_start(corners: &[Corner], centre: [f64; 2], from: [f64; 2]) -> Option<[
         let gx = det(c.jacobian([from[0] + 1.0, from[1]])) - d0;
         let gy = det(c.jacobian([from[0], from[1] + 1.0])) - d0;
         let len = gx.hypot(gy);
-        let j = c.jacobian(from);
-        let f2 = j[0][0] * j[0][0] + j[0][1] * j[0][1] + j[1][0] * j[1][0] + j[1][1] * j[1][1];
-        // Degenerate at `from` by the margin of `positive` (scale-free).
-        if len > 0.0 && d0 <= 1e-9 * f2 {
+        // Degenerate at `from` by the margin of [`positive_with_margin`].
+        if len > 0.0 && d0 <= 1e-9 * frobenius2(c.jacobian(from)) {
             dir[0] += gx / len;
             dir[1] += gy / len;
         }
@@ -485,7 +488,7 @@ fn valid_start(corners: &[Corner], centre: [f64; 2], from: [f64; 2]) -> Option<[
     let mut s = 0.5;
     for _ in 0..60 {
         let p = [from[0] + s * dir[0], from[1] + s * dir[1]];
-        if positive(p) {
+        if positive_with_margin(corners, p) {
             return Some(p);
         }
         s *= 0.5;
@@ -587,14 +590,7 @@ fn valid_on_segment(corners: &[Corner], a: [f64; 2], b: [f64; 2]) -> Option<[f64
     }
     let s = 0.5 * (lo + hi);
     let q = [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])];
-    corners
-        .iter()
-        .all(|c| {
-            let j = c.jacobian(q);
-            let f2 = j[0][0] * j[0][0] + j[0][1] * j[0][1] + j[1][0] * j[1][0] + j[1][1] * j[1][1];
-            det(j) > 1e-9 * f2
-        })
-        .then_some(q)
+    positive_with_margin(corners, q).then_some(q)
 }
 
 /// How the splits treat the chart's boundary.
@@ -832,10 +828,8 @@ impl Level<'_> {
             // (u, w, y) joins v's as one more constraint. An ear (v's one triangle is
             // (u, w, v), the copy's edge its third side) must stick out instead
             // ([`Boundary::OnCopy`]), and is not relaxed: that would push it further out.
-            if let [t] = self.around[v as usize][..]
-                && self.corners[t as usize].contains(&u)
-                && self.corners[t as usize].contains(&w)
-            {
+            // (A fan of one triangle is (u, w, v): its two ends are u and w.)
+            if self.around[v as usize].len() == 1 {
                 let [pu, pw, pv] = [u, w, v].map(|x| self.positions[x as usize]);
                 let base = sub3(pw, pu);
                 let len2 = dot3(base, base);
