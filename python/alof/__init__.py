@@ -312,14 +312,16 @@ def atlas(
     max_stretch: float = 1.03,
     max_stretch_inf: float = 2.5,
     packing_cuts: bool = True,
+    seam_weight: Optional[float] = None,
     name: str = "<arrays>",
 ) -> Map:
     """A packed texture atlas of any mesh (closed, with handles, non-manifold, several
     parts), as ``alof atlas`` makes it: charts split where the stretch would exceed
     ``max_stretch``, packed at one texel density with ``padding`` texels between charts at
     ``resolution``² into [0, 1]². ``packing_cuts=False`` keeps every chart whole (no cuts of
-    charts that fill their bounding box poorly: fewer charts and seams, a lower utilization).
-    ``report["atlas"]`` gives the charts, seams and packing.
+    charts that fill their bounding box poorly: fewer charts and seams, a lower utilization);
+    ``seam_weight`` (≥ 0; ``None``: ``alof atlas``'s default) prices a cut's seam against the
+    room it saves, larger values making fewer cuts. ``report["atlas"]`` gives the charts, seams and packing.
     """
     return _map(
         _alof.atlas(
@@ -331,6 +333,7 @@ def atlas(
             max_stretch=float(max_stretch),
             max_stretch_inf=float(max_stretch_inf),
             packing_cuts=bool(packing_cuts),
+            seam_weight=None if seam_weight is None else float(seam_weight),
             name=name,
         )
     )

@@ -403,7 +403,7 @@ fn flatten<'py>(
 /// `alof.atlas`: the packed atlas of `alof atlas`.
 #[pyfunction]
 #[pyo3(signature = (vertices, faces, *, resolution, padding, texels_per_unit=None,
-    max_stretch, max_stretch_inf, packing_cuts=true, name))]
+    max_stretch, max_stretch_inf, packing_cuts=true, seam_weight=None, name))]
 #[allow(clippy::too_many_arguments)]
 fn atlas<'py>(
     py: Python<'py>,
@@ -415,6 +415,7 @@ fn atlas<'py>(
     max_stretch: f64,
     max_stretch_inf: f64,
     packing_cuts: bool,
+    seam_weight: Option<f64>,
     name: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let mesh = raw_mesh(&vertices, &faces)?;
@@ -435,6 +436,7 @@ fn atlas<'py>(
         max_stretch,
         max_stretch_inf,
         no_packing_cuts: !packing_cuts,
+        seam_weight: seam_weight.unwrap_or(alof::atlas::SEAM_WEIGHT),
         out: OutputArgs {
             json: None,
             png: None,

@@ -110,6 +110,8 @@ def test_bad_options_name_the_keyword():
         alof.atlas(V, F, resolution=8)
     with pytest.raises(ValueError, match=r"max_stretch=0.5: give a finite stretch"):
         alof.atlas(V, F, max_stretch=0.5)
+    with pytest.raises(ValueError, match=r"seam_weight=-1: give a finite weight"):
+        alof.atlas(V, F, seam_weight=-1)
 
 
 def test_closed_mesh_with_cut_off_is_a_value_error():

@@ -86,6 +86,18 @@ def test_atlas_without_packing_cuts_same_as_cli(meshes, cli, tmp_path):
     assert cut.report["atlas"]["utilization"] > m.report["atlas"]["utilization"]
 
 
+def test_atlas_seam_weight_same_as_cli(meshes, cli, tmp_path):
+    path = meshes / "camelhead.off"
+    out, rep = tmp_path / "out.obj", tmp_path / "report.json"
+    r = run_cli(cli, "atlas", path, "--seam-weight", "0.05", "-o", out, "--json", rep, "-q")
+    assert r.returncode == 0, r.stderr
+    V, F = alof.read(path)
+    m = alof.atlas(V, F, seam_weight=0.05, name=str(path))
+    assert_same_map(m, out, rep)
+    default = alof.atlas(V, F, name=str(path))
+    assert m.report["atlas"]["packing_cuts"] < default.report["atlas"]["packing_cuts"]
+
+
 def test_pins_same_as_cli(meshes, cli, tmp_path):
     path = meshes / "face_holes.off"
     pins = {0: (0.1, 0.2), 100: (0.5, 0.5), 2000: (0.9, 0.7)}

@@ -58,10 +58,18 @@ pub fn options(args: &AtlasArgs) -> Result<AtlasOptions> {
             "give a positive, finite density (or leave it out: the largest that fits)",
         ));
     }
+    if !(args.seam_weight >= 0.0 && args.seam_weight.is_finite()) {
+        return Err(bad(
+            "--seam-weight",
+            args.seam_weight.to_string(),
+            "give a finite weight ≥ 0 (0: cut wherever the atlas gains; --no-packing-cuts: no cuts)",
+        ));
+    }
     let mut options = AtlasOptions::default();
     options.max_stretch = args.max_stretch;
     options.max_stretch_inf = args.max_stretch_inf;
     options.compact = !args.no_packing_cuts;
+    options.seam_weight = args.seam_weight;
     options.packing.resolution = args.resolution;
     options.packing.padding = args.padding;
     options.packing.texels_per_unit = args.texels_per_unit;

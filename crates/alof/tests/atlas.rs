@@ -336,6 +336,43 @@ fn packing_cuts_pack_denser_at_the_same_stretch() {
     assert_valid("plane_holes.obj", cut);
 }
 
+/// `AtlasOptions::seam_weight` prices the packing cuts' seams: a weight no cut's gain can pay
+/// for (each gain is at most 1, each seam at least one edge long) gives the atlas without
+/// cuts; a free seam (0) cuts at least as much as the default weight on `plane_holes.obj`,
+/// whose default atlas already cuts (measured, not a theorem: the two weights choose other
+/// cuts, and the later rounds cut other pieces).
+#[test]
+#[cfg_attr(no_shared_meshes, ignore = "needs ../shared/meshes")]
+fn the_seam_weight_prices_the_packing_cuts() {
+    let raw = alof::io::read_path(&common::shared_meshes().join("plane_holes.obj")).unwrap();
+    let with = |w: f64| {
+        let mut o = AtlasOptions::default();
+        o.seam_weight = w;
+        atlas(&raw, &o).unwrap()
+    };
+    let mut whole = AtlasOptions::default();
+    whole.compact = false;
+    let whole = atlas(&raw, &whole).unwrap();
+    let priced_out = with(1e12);
+    assert_eq!(priced_out.packing_cuts, 0);
+    assert_eq!(priced_out.map.charts.len(), whole.map.charts.len());
+    assert_eq!(priced_out.packing.utilization, whole.packing.utilization);
+    assert_eq!(priced_out.map.uv, whole.map.uv);
+    let (free, default) = (with(0.0), with(alof::atlas::SEAM_WEIGHT));
+    eprintln!(
+        "packing cuts: weight 0 {} ({} charts, utilization {:.3}), default {} ({}, {:.3})",
+        free.packing_cuts,
+        free.map.charts.len(),
+        free.packing.utilization,
+        default.packing_cuts,
+        default.map.charts.len(),
+        default.packing.utilization
+    );
+    assert!(default.packing_cuts >= 3, "{}", default.packing_cuts);
+    assert!(free.packing_cuts >= default.packing_cuts);
+    assert_valid("plane_holes.obj (seam weight 0)", free);
+}
+
 #[test]
 fn a_bound_no_chart_can_meet_ends_in_small_valid_charts() {
     // L² ≤ 1 exactly is out of reach for any curved chart: every part of 64 triangles or more

@@ -55,24 +55,29 @@ pub const DIRECTIONS: usize = 16;
 /// Cut positions tried per direction: the area quantiles j / 16 (j = 1..15) of the centroids.
 pub const CUTS_PER_DIRECTION: usize = 15;
 /// Least relative gain in the atlas cost for a cut to be kept.
-pub const MIN_GAIN: f64 = 0.005;
-/// Weight of the seam (3D length over √(area of all charts)) against the gain.
-pub const SEAM_WEIGHT: f64 = 0.05;
+pub const MIN_GAIN: f64 = 0.001;
+/// Weight of the seam (3D length over √(area of all charts)) against the gain: the default of
+/// `AtlasOptions::seam_weight`. Over the 15 shared meshes 0, 0.02 and 0.05 gave 699, 602 and
+/// 496 charts, a mean utilization of 0.751, 0.744 and 0.706, 6, 7 and 2 meshes at 0.75 or more
+/// (docs/atlas.md, "Figures").
+pub const SEAM_WEIGHT: f64 = 0.02;
 /// Most pieces one chart is cut into.
-pub const MAX_PIECES_PER_CHART: usize = 12;
+pub const MAX_PIECES_PER_CHART: usize = 16;
 /// Fewest triangles of a piece (smaller components join a neighbour).
 pub const MIN_PIECE_TRIANGLES: usize = 16;
-/// A chart covering this fraction of its (unpadded) box is not cut.
-pub const GOOD_FILL: f64 = 0.7;
+/// A chart covering this fraction of its (unpadded) box is not cut. With 0.7, and the gain,
+/// pieces, rounds and efficiency of session 20 (0.5%, 12, 4, 0.85), the mean utilization over
+/// the shared meshes was 0.686.
+pub const GOOD_FILL: f64 = 0.9;
 /// The utilization assumed to estimate the density before packing.
 pub const ESTIMATED_UTILIZATION: f64 = 0.6;
 /// Sweeps of seam smoothing (a triangle whose edges to the other side are the longer moves).
 pub const SEAM_SMOOTHING_ROUNDS: usize = 2;
 
 /// Rounds of cuts (each cuts every open chart or piece at most once).
-pub const MAX_ROUNDS: usize = 4;
+pub const MAX_ROUNDS: usize = 6;
 /// The share of the atlas that packed boxes fill, for the cost of the module doc.
-pub const PACKING_EFFICIENCY: f64 = 0.85;
+pub const PACKING_EFFICIENCY: f64 = 0.9;
 
 /// Smallest share of the area of the set being cut a piece may have (smaller components join
 /// a neighbour).
@@ -159,6 +164,8 @@ struct Context {
     side: f64,
     /// √(Σ chart areas): the seam's scale.
     scale: f64,
+    /// The seam's weight against the gain ([`SEAM_WEIGHT`] by default).
+    seam_weight: f64,
 }
 
 /// The unit direction kπ / DIRECTIONS.
@@ -463,7 +470,7 @@ fn best_cut(
                     let (pieces, seam, after) = cut_at(shape, set, local, &centroid, th)?;
                     let cost = atlas_cost(context.boxes + after.area, context.side.max(after.side));
                     let gain = (before - cost) / before;
-                    let score = gain - SEAM_WEIGHT * seam / context.scale;
+                    let score = gain - context.seam_weight * seam / context.scale;
                     (gain >= MIN_GAIN && score > 0.0).then_some(Cut { pieces, score })
                 })
                 .collect::<Vec<_>>()
@@ -516,7 +523,12 @@ impl Region {
 
 /// The triangle sets (chart triangle numbers) that each chart of `pieces` is cut into (one set
 /// where no cut pays), in the rounds of the module doc.
-fn cut_charts(pieces: &[Piece], pad: f64, bounds: [f64; 2]) -> Vec<Vec<Vec<u32>>> {
+fn cut_charts(
+    pieces: &[Piece],
+    pad: f64,
+    bounds: [f64; 2],
+    seam_weight: f64,
+) -> Vec<Vec<Vec<u32>>> {
     let shapes: Vec<Shape> = pieces
         .par_iter()
         .map(|p| {
@@ -570,6 +582,7 @@ fn cut_charts(pieces: &[Piece], pad: f64, bounds: [f64; 2]) -> Vec<Vec<Vec<u32>>
                     boxes: boxes - r.measure.area,
                     side: if i == first.1 { second } else { first.0 },
                     scale,
+                    seam_weight,
                 };
                 best_cut(
                     shape,
@@ -667,8 +680,9 @@ fn sub_piece(piece: &Piece, set: &[u32], first: bool) -> Piece {
 /// `padding`; `component[i]` is piece i's component and follows the cuts. A chart within the
 /// stretch `bounds` (L², L∞) is only cut into pieces within them too (each piece's figures are
 /// normalised by its own areas, so a piece can stretch more than its chart). `density`: the
-/// packing's texels per unit where it is fixed (else estimated, module doc). Returns the
-/// pieces added (one cut can add more than one).
+/// packing's texels per unit where it is fixed (else estimated, module doc). `seam_weight`
+/// prices a cut's seam against its gain ([`SEAM_WEIGHT`] by default). Returns the pieces
+/// added (one cut can add more than one).
 pub(super) fn compact_pieces(
     pieces: &mut Vec<Piece>,
     component: &mut Vec<usize>,
@@ -676,6 +690,7 @@ pub(super) fn compact_pieces(
     padding: u32,
     density: Option<f64>,
     bounds: [f64; 2],
+    seam_weight: f64,
 ) -> usize {
     let total: f64 = pieces.iter().map(|p| p.flat.report.surface_area).sum();
     if total.is_nan() || total <= 0.0 {
@@ -684,7 +699,7 @@ pub(super) fn compact_pieces(
     let density =
         density.unwrap_or_else(|| resolution as f64 * (ESTIMATED_UTILIZATION / total).sqrt());
     let pad = (2.0 * padding as f64 + 1.0) / density;
-    let sets = cut_charts(pieces, pad, bounds);
+    let sets = cut_charts(pieces, pad, bounds, seam_weight);
     let before = pieces.len();
     let old = std::mem::take(pieces);
     let old_component = std::mem::take(component);
@@ -708,6 +723,12 @@ mod tests {
     use crate::layout::{TexelOptions, pack_texels};
     use crate::pipeline::{FlatChart, Options, flatten_chart};
     use crate::shapes::grid;
+
+    /// [`compact_pieces`] at 1024 texels, padding 2, the estimated density and the default
+    /// seam weight.
+    fn compact(pieces: &mut Vec<Piece>, component: &mut Vec<usize>, bounds: [f64; 2]) -> usize {
+        compact_pieces(pieces, component, 1024, 2, None, bounds, SEAM_WEIGHT)
+    }
 
     /// The cells (i, j) of a 30 × 30 grid of unit cells that `keep` keeps, lifted to the
     /// height `lift(x, y)`, flattened as the atlas flattens a chart: the grid (the chart's
@@ -771,7 +792,7 @@ mod tests {
         let chart_triangles: Vec<u32> = piece.triangles.clone();
         let mut pieces = vec![piece];
         let mut component = vec![0];
-        let added = compact_pieces(&mut pieces, &mut component, 1024, 2, None, [1.03, 2.5]);
+        let added = compact(&mut pieces, &mut component, [1.03, 2.5]);
         let after = utilization(&pieces);
         eprintln!(
             "{} pieces, utilization {before:.3} -> {after:.3}",
@@ -821,7 +842,7 @@ mod tests {
                 let (_, piece) = flat_piece(cross);
                 let mut pieces = vec![piece];
                 let mut component = vec![0];
-                compact_pieces(&mut pieces, &mut component, 1024, 2, None, [1.03, 2.5]);
+                compact(&mut pieces, &mut component, [1.03, 2.5]);
                 pieces.into_iter().map(|p| p.triangles).collect::<Vec<_>>()
             })
         };
@@ -854,7 +875,7 @@ mod tests {
                 },
             }];
             let mut component = vec![0];
-            compact_pieces(&mut pieces, &mut component, 1024, 2, None, bounds);
+            compact(&mut pieces, &mut component, bounds);
             pieces
         };
         // Without bounds the cross is cut, and some piece stretches more than the chart.
@@ -883,10 +904,7 @@ mod tests {
         let (_, piece) = flat_piece(|i, j| i < 20 && j < 30);
         let mut pieces = vec![piece];
         let mut component = vec![0];
-        assert_eq!(
-            compact_pieces(&mut pieces, &mut component, 1024, 2, None, [1.03, 2.5]),
-            0
-        );
+        assert_eq!(compact(&mut pieces, &mut component, [1.03, 2.5]), 0);
         assert_eq!(pieces.len(), 1);
     }
 

@@ -69,6 +69,12 @@ pub struct AtlasOptions {
     /// chart's solve figures (eigenvalues, refinement) and has its own sizes, loops,
     /// distortion and overlap check.
     pub compact: bool,
+    /// The price of a packing cut's seam against the atlas room it saves (default
+    /// [`SEAM_WEIGHT`]): a cut is made where its relative gain in the atlas's cost exceeds
+    /// this weight times its seam's 3D length over √(area of all charts) (`atlas/compact.rs`).
+    /// 0 cuts wherever a cut gains; larger weights make fewer cuts, fewer charts and a lower
+    /// utilization. Negative or NaN: no cut.
+    pub seam_weight: f64,
 }
 
 impl Default for AtlasOptions {
@@ -84,6 +90,7 @@ impl Default for AtlasOptions {
             packing: TexelOptions::default(),
             merge: true,
             compact: true,
+            seam_weight: SEAM_WEIGHT,
         }
     }
 }
@@ -180,7 +187,7 @@ pub fn atlas_clean(cleaned: CleanMesh, options: &AtlasOptions) -> Result<Atlas, 
         }
     }
     let s = Instant::now();
-    let packing_cuts = if options.compact {
+    let packing_cuts = if options.compact && options.seam_weight >= 0.0 {
         compact::compact_pieces(
             &mut pieces,
             &mut piece_component,
@@ -188,6 +195,7 @@ pub fn atlas_clean(cleaned: CleanMesh, options: &AtlasOptions) -> Result<Atlas, 
             options.packing.padding,
             options.packing.texels_per_unit,
             [options.max_stretch, options.max_stretch_inf],
+            options.seam_weight,
         )
     } else {
         0

@@ -26,9 +26,10 @@ const MAX_DESCENT: u32 = 40;
 /// Factor between two densities of the descent: 0.9^40 ≈ 1.5 % of the upper bound.
 const DESCENT: f64 = 0.9;
 /// Bisection steps (on log s) after the descent: the density is then within a factor
-/// 0.9^(1/2⁴) ≈ 0.9934 of the largest feasible one the packer finds (the utilization within
-/// 1.3%; each bisection is a full packing when it succeeds, 0.15–0.6 s on the shared meshes).
-const BISECTIONS: u32 = 4;
+/// 0.9^(1/2⁶) ≈ 0.9984 of the largest feasible one the packer finds (the utilization within
+/// 0.33%; each bisection is a full packing when it succeeds, 0.15–0.6 s on the shared meshes).
+/// 4 instead gave a mean utilization 0.004 lower over the shared meshes (session 21).
+const BISECTIONS: u32 = 6;
 /// The rows of the taller grid in which a fixed density that does not fit is packed again to
 /// report how many rows it needs, in units of the resolution.
 const OVERFLOW_ROWS: u32 = 16;
