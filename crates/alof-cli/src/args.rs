@@ -233,10 +233,11 @@ pub struct AtlasArgs {
     /// charts and seams, a lower utilization; distortion is the same either way).
     #[arg(long)]
     pub no_packing_cuts: bool,
-    /// The price of a packing cut's seam against the atlas room it saves (≥ 0): 0 cuts
-    /// wherever the atlas gains, larger values make fewer cuts, fewer charts and a lower
-    /// utilization (docs/atlas.md).
-    #[arg(long, default_value_t = alof::atlas::SEAM_WEIGHT, value_name = "W")]
+    /// The price of a packing cut's seam against the atlas room it saves (≥ 0): 0 makes seams
+    /// free, larger values make fewer cuts, fewer charts and a lower utilization
+    /// (docs/atlas.md).
+    #[arg(long, default_value_t = alof::atlas::SEAM_WEIGHT, value_name = "W",
+        conflicts_with = "no_packing_cuts", allow_negative_numbers = true)]
     pub seam_weight: f64,
     /// The report and the pictures.
     #[command(flatten)]

@@ -62,7 +62,7 @@ pub fn options(args: &AtlasArgs) -> Result<AtlasOptions> {
         return Err(bad(
             "--seam-weight",
             args.seam_weight.to_string(),
-            "give a finite weight ≥ 0 (0: cut wherever the atlas gains; --no-packing-cuts: no cuts)",
+            "give a finite weight of 0 or more (0: seams cost nothing; larger: fewer cuts)",
         ));
     }
     let mut options = AtlasOptions::default();

@@ -275,6 +275,8 @@ pub struct AtlasJson {
     /// The L² and L∞ stretch bounds a part was split against.
     max_stretch: f64,
     max_stretch_inf: f64,
+    /// The packing cuts' seam weight (`--seam-weight`); null with `--no-packing-cuts`.
+    seam_weight: Option<f64>,
     /// Side of the square atlas, and padding between charts, in texels.
     resolution: u32,
     padding: u32,
@@ -308,6 +310,7 @@ impl AtlasJson {
             seam_length: atlas.seam_length,
             max_stretch: options.max_stretch,
             max_stretch_inf: options.max_stretch_inf,
+            seam_weight: options.compact.then_some(options.seam_weight),
             resolution: p.resolution,
             padding: p.padding,
             texels_per_unit: p.texels_per_unit,

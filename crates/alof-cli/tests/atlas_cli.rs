@@ -110,6 +110,8 @@ fn bad_flags_and_a_density_that_does_not_fit_exit_1_and_write_nothing() {
         (vec!["--texels-per-unit=-1"], "--texels-per-unit -1"),
         (vec!["--seam-weight=-0.1"], "--seam-weight -0.1"),
         (vec!["--seam-weight", "inf"], "--seam-weight inf"),
+        (vec!["--seam-weight", "NaN"], "--seam-weight NaN"),
+        (vec!["--seam-weight", "-2"], "--seam-weight -2"),
         (
             vec!["--texels-per-unit", "100000", "--resolution", "256"],
             "lower the texels per unit or raise the resolution",

@@ -338,7 +338,7 @@ fn packing_cuts_pack_denser_at_the_same_stretch() {
 
 /// `AtlasOptions::seam_weight` prices the packing cuts' seams: a weight no cut's gain can pay
 /// for (each gain is at most 1, each seam at least one edge long) gives the atlas without
-/// cuts; a free seam (0) cuts at least as much as the default weight on `plane_holes.obj`,
+/// cuts, and so do the weights that mean no cut (negative, NaN, infinite); a free seam (0) cuts at least as much as the default weight on `plane_holes.obj`,
 /// whose default atlas already cuts (measured, not a theorem: the two weights choose other
 /// cuts, and the later rounds cut other pieces).
 #[test]
@@ -358,6 +358,11 @@ fn the_seam_weight_prices_the_packing_cuts() {
     assert_eq!(priced_out.map.charts.len(), whole.map.charts.len());
     assert_eq!(priced_out.packing.utilization, whole.packing.utilization);
     assert_eq!(priced_out.map.uv, whole.map.uv);
+    for w in [-1.0, f64::NAN, f64::INFINITY] {
+        let none = with(w);
+        assert_eq!(none.packing_cuts, 0, "weight {w}");
+        assert_eq!(none.map.uv, whole.map.uv, "weight {w}");
+    }
     let (free, default) = (with(0.0), with(alof::atlas::SEAM_WEIGHT));
     eprintln!(
         "packing cuts: weight 0 {} ({} charts, utilization {:.3}), default {} ({}, {:.3})",

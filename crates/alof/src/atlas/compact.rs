@@ -26,8 +26,9 @@
 //! [`MIN_PIECE_TRIANGLES`] triangles or 2% of the set's area joins the neighbour it shares the
 //! longest border with. A piece's box is measured on its border vertices (the hull of a piece
 //! of a fold-free map). The cut gains (C before − C after) / C before and scores
-//! gain − [`SEAM_WEIGHT`] · L / √A, L the 3D length of the edges between its pieces (input
-//! units) and A the area of all charts.
+//! gain − w · L / √A, w the seam weight (`AtlasOptions::seam_weight`, [`SEAM_WEIGHT`] by
+//! default), L the 3D length of the edges between its pieces (input units) and A the area of
+//! all charts.
 //!
 //! **Kept**, in rounds (at most [`MAX_ROUNDS`]): each round measures the whole atlas, then
 //! finds the best cut of every set still open, in parallel. The best-scoring cut with a gain
@@ -57,17 +58,14 @@ pub const CUTS_PER_DIRECTION: usize = 15;
 /// Least relative gain in the atlas cost for a cut to be kept.
 pub const MIN_GAIN: f64 = 0.001;
 /// Weight of the seam (3D length over √(area of all charts)) against the gain: the default of
-/// `AtlasOptions::seam_weight`. Over the 15 shared meshes 0, 0.02 and 0.05 gave 699, 602 and
-/// 496 charts, a mean utilization of 0.751, 0.744 and 0.706, 6, 7 and 2 meshes at 0.75 or more
-/// (docs/atlas.md, "Figures").
+/// `AtlasOptions::seam_weight` (charts against utilization for other weights: docs/atlas.md,
+/// "Figures").
 pub const SEAM_WEIGHT: f64 = 0.02;
 /// Most pieces one chart is cut into.
 pub const MAX_PIECES_PER_CHART: usize = 16;
 /// Fewest triangles of a piece (smaller components join a neighbour).
 pub const MIN_PIECE_TRIANGLES: usize = 16;
-/// A chart covering this fraction of its (unpadded) box is not cut. With 0.7, and the gain,
-/// pieces, rounds and efficiency of session 20 (0.5%, 12, 4, 0.85), the mean utilization over
-/// the shared meshes was 0.686.
+/// A chart covering this fraction of its (unpadded) box is not cut.
 pub const GOOD_FILL: f64 = 0.9;
 /// The utilization assumed to estimate the density before packing.
 pub const ESTIMATED_UTILIZATION: f64 = 0.6;

@@ -72,8 +72,9 @@ pub struct AtlasOptions {
     /// The price of a packing cut's seam against the atlas room it saves (default
     /// [`SEAM_WEIGHT`]): a cut is made where its relative gain in the atlas's cost exceeds
     /// this weight times its seam's 3D length over √(area of all charts) (`atlas/compact.rs`).
-    /// 0 cuts wherever a cut gains; larger weights make fewer cuts, fewer charts and a lower
-    /// utilization. Negative or NaN: no cut.
+    /// 0 makes seams free (a cut still needs its least gain, and pieces within the limits of
+    /// `atlas/compact.rs`); larger weights make fewer cuts, fewer charts and a lower
+    /// utilization. Negative, NaN or infinite: no cut, as with `compact = false`.
     pub seam_weight: f64,
 }
 
@@ -187,19 +188,20 @@ pub fn atlas_clean(cleaned: CleanMesh, options: &AtlasOptions) -> Result<Atlas, 
         }
     }
     let s = Instant::now();
-    let packing_cuts = if options.compact && options.seam_weight >= 0.0 {
-        compact::compact_pieces(
-            &mut pieces,
-            &mut piece_component,
-            options.packing.resolution,
-            options.packing.padding,
-            options.packing.texels_per_unit,
-            [options.max_stretch, options.max_stretch_inf],
-            options.seam_weight,
-        )
-    } else {
-        0
-    };
+    let packing_cuts =
+        if options.compact && options.seam_weight >= 0.0 && options.seam_weight.is_finite() {
+            compact::compact_pieces(
+                &mut pieces,
+                &mut piece_component,
+                options.packing.resolution,
+                options.packing.padding,
+                options.packing.texels_per_unit,
+                [options.max_stretch, options.max_stretch_inf],
+                options.seam_weight,
+            )
+        } else {
+            0
+        };
     let cleaned_vertices = cleaned.mesh.n_vertices();
     let (cleaned, triangle_has_uv) =
         assemble_charts(cleaned, &components, &mut pieces, &piece_component);

@@ -28,7 +28,6 @@ const DESCENT: f64 = 0.9;
 /// Bisection steps (on log s) after the descent: the density is then within a factor
 /// 0.9^(1/2⁶) ≈ 0.9984 of the largest feasible one the packer finds (the utilization within
 /// 0.33%; each bisection is a full packing when it succeeds, 0.15–0.6 s on the shared meshes).
-/// 4 instead gave a mean utilization 0.004 lower over the shared meshes (session 21).
 const BISECTIONS: u32 = 6;
 /// The rows of the taller grid in which a fixed density that does not fit is packed again to
 /// report how many rows it needs, in units of the resolution.
@@ -97,8 +96,8 @@ pub struct TexelPacking {
     pub utilization: f64,
     /// Angle each chart was turned by, radians in (−π, π] (0 for charts without points).
     pub rotations: Vec<f64>,
-    /// Densities tried (each a full packing attempt): at most 1 + 40 (descent) + 4
-    /// (bisection) = 45 with an automatic density, 1 with a fixed one.
+    /// Densities tried (each a full packing attempt): at most 1 + 40 (descent) + 6
+    /// (bisection) = 47 with an automatic density, 1 with a fixed one.
     pub tries: u32,
 }
 
@@ -1179,8 +1178,8 @@ fn largest_density(
 /// 4. **Density.** With `texels_per_unit: Some(s)`, s is used as given. With `None`: the
 ///    upper bound is `min(resolution / sqrt(Σ areas), (resolution − 10⁻³) / longest side)`
 ///    (utilization 1; every chart fits in its most compact orientation); from it, steps by a
-///    factor 0.9 down until a packing succeeds (≤ 40), then 4 bisections of log s between the
-///    last failure and the success. At most 45 tries, each stopping at the first chart that
+///    factor 0.9 down until a packing succeeds (≤ 40), then 6 bisections of log s between the
+///    last failure and the success. At most 47 tries, each stopping at the first chart that
 ///    does not fit.
 ///
 /// Charts without points take no room (rotation 0). A chart's points that no triangle uses
