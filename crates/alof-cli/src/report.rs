@@ -310,7 +310,7 @@ impl AtlasJson {
             seam_length: atlas.seam_length,
             max_stretch: options.max_stretch,
             max_stretch_inf: options.max_stretch_inf,
-            seam_weight: options.compact.then_some(options.seam_weight),
+            seam_weight: options.packing_cut_weight(),
             resolution: p.resolution,
             padding: p.padding,
             texels_per_unit: p.texels_per_unit,

@@ -170,6 +170,19 @@ fn tube(n_around: usize, n_along: usize, length: f64) -> TriMesh {
     }
 }
 
+/// A folded map of a tube along z: every ring (x, y) scaled by 1 + z/10 (concentric rings,
+/// each a little wider than the last), and mirrored (x → −x) beyond `mirror_from`, so that
+/// the map folds over along the ring there.
+fn folded_tube_start(mesh: &TriMesh, mirror_from: f64) -> Vec<[f64; 2]> {
+    mesh.positions
+        .iter()
+        .map(|p| {
+            let s = 1.0 + 0.1 * p[2];
+            let mirror = if p[2] > mirror_from { -1.0 } else { 1.0 };
+            [mirror * p[0] * s, p[1] * s]
+        })
+        .collect()
+}
 #[test]
 fn a_folded_long_tube_is_untangled_where_the_tutte_start_underflows() {
     let mesh = tube(24, 120, 40.0);
@@ -177,15 +190,7 @@ fn a_folded_long_tube_is_untangled_where_the_tutte_start_underflows() {
     assert_eq!(loops.len(), 2);
     // A folded start: the rings stacked concentrically, each a little wider than the last,
     // and the far half of the tube mirrored, so that the map folds over along the middle ring.
-    let mut uv: Vec<[f64; 2]> = mesh
-        .positions
-        .iter()
-        .map(|p| {
-            let s = 1.0 + 0.1 * p[2];
-            let mirror = if p[2] > 20.0 { -1.0 } else { 1.0 };
-            [mirror * p[0] * s, p[1] * s]
-        })
-        .collect();
+    let mut uv = folded_tube_start(&mesh, 20.0);
     let report = refine_chart(
         &mesh.positions,
         &mesh.triangles,
@@ -470,15 +475,7 @@ fn coarse_to_fine_takes_disks_with_and_without_holes() {
 fn a_tube_whose_copy_has_a_degenerate_tutte_start_takes_the_fine_path() {
     let mesh = tube(48, 240, 32.0);
     let loops = Topology::build(&mesh).unwrap().boundary_loops().to_vec();
-    let mut uv: Vec<[f64; 2]> = mesh
-        .positions
-        .iter()
-        .map(|p| {
-            let s = 1.0 + 0.1 * p[2];
-            let mirror = if p[2] > 16.0 { -1.0 } else { 1.0 };
-            [mirror * p[0] * s, p[1] * s]
-        })
-        .collect();
+    let mut uv = folded_tube_start(&mesh, 16.0);
     let mut options = RefineOptions::default();
     options.coarse_to_fine_from = 1000;
     let report = refine_chart(&mesh.positions, &mesh.triangles, &loops, &mut uv, &options).unwrap();

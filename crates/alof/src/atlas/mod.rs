@@ -96,6 +96,15 @@ impl Default for AtlasOptions {
     }
 }
 
+impl AtlasOptions {
+    /// The seam weight the packing cuts run with: `None` where they do not run (`compact`
+    /// off, or a negative, NaN or infinite [`AtlasOptions::seam_weight`]).
+    pub fn packing_cut_weight(&self) -> Option<f64> {
+        let w = self.seam_weight;
+        (self.compact && w >= 0.0 && w.is_finite()).then_some(w)
+    }
+}
+
 /// The result of [`atlas`].
 #[derive(Clone, Debug)]
 pub struct Atlas {
@@ -188,20 +197,17 @@ pub fn atlas_clean(cleaned: CleanMesh, options: &AtlasOptions) -> Result<Atlas, 
         }
     }
     let s = Instant::now();
-    let packing_cuts =
-        if options.compact && options.seam_weight >= 0.0 && options.seam_weight.is_finite() {
-            compact::compact_pieces(
-                &mut pieces,
-                &mut piece_component,
-                options.packing.resolution,
-                options.packing.padding,
-                options.packing.texels_per_unit,
-                [options.max_stretch, options.max_stretch_inf],
-                options.seam_weight,
-            )
-        } else {
-            0
-        };
+    let packing_cuts = options.packing_cut_weight().map_or(0, |w| {
+        compact::compact_pieces(
+            &mut pieces,
+            &mut piece_component,
+            options.packing.resolution,
+            options.packing.padding,
+            options.packing.texels_per_unit,
+            [options.max_stretch, options.max_stretch_inf],
+            w,
+        )
+    });
     let cleaned_vertices = cleaned.mesh.n_vertices();
     let (cleaned, triangle_has_uv) =
         assemble_charts(cleaned, &components, &mut pieces, &piece_component);

@@ -1093,26 +1093,37 @@ mod tests {
         }
     }
 
-    #[test]
-    fn the_splits_carry_an_exact_coarse_map_back_fold_free_and_near_the_identity() {
-        // A flat mesh: its identity UV is the optimum on every level, so the carried map must
-        // come back near it.
-        let mesh = flat_irregular(90, 90, 2, 11);
-        let n = mesh.n_vertices();
-        let dec = decimate(&mesh.positions, &mesh.triangles, n / 16);
+    /// `mesh` decimated to `target` vertices, its kept vertices, and a UV per vertex: the
+    /// kept ones at their orthographic projection (x, y), the others NaN (for the splits).
+    fn orthographic_copy(mesh: &TriMesh, target: usize) -> (Decimation, Vec<u32>, Vec<[f64; 2]>) {
+        let dec = decimate(&mesh.positions, &mesh.triangles, target);
         let (kept, _) = dec.coarse();
-        let mut uv = vec![[f64::NAN; 2]; n];
+        let mut uv = vec![[f64::NAN; 2]; mesh.n_vertices()];
         for &v in &kept {
             let p = mesh.positions[v as usize];
             uv[v as usize] = [p[0], p[1]];
         }
-        prolong(&dec, &mesh.positions, &mut uv, 2, Boundary::Free).unwrap();
+        (dec, kept, uv)
+    }
+
+    /// Every triangle of `mesh` positive under `uv`.
+    fn assert_fold_free(mesh: &TriMesh, uv: &[[f64; 2]]) {
         for t in &mesh.triangles {
             assert!(
                 twice_signed_area_uv(&t.map(|v| uv[v as usize])) > 0.0,
                 "{t:?} folds"
             );
         }
+    }
+
+    #[test]
+    fn the_splits_carry_an_exact_coarse_map_back_fold_free_and_near_the_identity() {
+        // A flat mesh: its identity UV is the optimum on every level, so the carried map must
+        // come back near it.
+        let mesh = flat_irregular(90, 90, 2, 11);
+        let (dec, _, mut uv) = orthographic_copy(&mesh, mesh.n_vertices() / 16);
+        prolong(&dec, &mesh.positions, &mut uv, 2, Boundary::Free).unwrap();
+        assert_fold_free(&mesh, &uv);
         let d = distortion(&mesh.positions, &mesh.triangles, &uv, &mesh.triangles);
         assert!(d.l2 < 1.01 && d.linf < 1.5, "L² {} L∞ {}", d.l2, d.linf);
         let far = uv
@@ -1130,14 +1141,8 @@ mod tests {
         // carried with the boundary on the copy's, every fine boundary vertex lies on a copy
         // boundary edge, and the map is fold-free and overlap-free.
         let mesh = crate::shapes::spherical_cap(1.0, 1.2, 40);
-        let n = mesh.n_vertices();
-        let dec = decimate(&mesh.positions, &mesh.triangles, n / 8);
-        let (kept, coarse_triangles) = dec.coarse();
-        let mut uv = vec![[f64::NAN; 2]; n];
-        for &v in &kept {
-            let p = mesh.positions[v as usize];
-            uv[v as usize] = [p[0], p[1]];
-        }
+        let (dec, kept, mut uv) = orthographic_copy(&mesh, mesh.n_vertices() / 8);
+        let (_, coarse_triangles) = dec.coarse();
         let polygon: Vec<[[f64; 2]; 2]> = super::super::scaffold::boundary_edges(&coarse_triangles)
             .iter()
             .map(|e| e.map(|c| uv[kept[c as usize] as usize]))
@@ -1150,12 +1155,7 @@ mod tests {
             Boundary::OnCopy { flat_ears: false },
         )
         .unwrap();
-        for t in &mesh.triangles {
-            assert!(
-                twice_signed_area_uv(&t.map(|v| uv[v as usize])) > 0.0,
-                "{t:?} folds"
-            );
-        }
+        assert_fold_free(&mesh, &uv);
         let on_polygon = |q: [f64; 2]| {
             polygon
                 .iter()
