@@ -150,12 +150,24 @@ struct Region {
     hi: [f64; 2],
 }
 
-/// Every pair `(i, j)`, `i < j`, of `active` items with intersecting boxes for which `test`
+/// Every pair `(i, j)`, `i < j`, of `active` items with intersecting boxes and no common
+/// vertex (`vertices` of an item: its UV indices, repeated to fill three) for which `test`
 /// holds, each pair tested once (see the module documentation for the grid).
-fn candidate_pairs<F>(boxes: &[Aabb], active: &[u32], cell_hint: f64, test: F) -> Hits
+fn candidate_pairs<F, V>(
+    boxes: &[Aabb],
+    active: &[u32],
+    vertices: V,
+    cell_hint: f64,
+    test: F,
+) -> Hits
 where
     F: Fn(u32, u32) -> bool + Sync,
+    V: Fn(u32) -> [u32; 3] + Sync,
 {
+    let items = Items {
+        boxes,
+        vertices: &vertices,
+    };
     if active.len() < 2 {
         return Hits::default();
     }
@@ -168,7 +180,7 @@ where
     if !(largest > 0.0 && largest.is_finite()) {
         // Everything in one point: no interior can overlap another one there, but test all
         // pairs anyway in one cell (the tests decide).
-        return leaf_pairs(boxes, active, &test, None);
+        return leaf_pairs(&items, active, &test, None);
     }
     let mut h = if cell_hint.is_finite() && cell_hint > 0.0 {
         cell_hint
@@ -212,14 +224,20 @@ where
                 lo: [f64::NEG_INFINITY; 2],
                 hi: [f64::INFINITY; 2],
             };
-            cell_pairs(boxes, cells.cell(c), &test, &grid, (cx, cy), region, 0)
+            cell_pairs(&items, cells.cell(c), &test, &grid, (cx, cy), region, 0)
         })
         .reduce(Hits::default, Hits::merge)
 }
 
+/// The items of [`candidate_pairs`]: their boxes and UV indices.
+struct Items<'a, V> {
+    boxes: &'a [Aabb],
+    vertices: &'a V,
+}
+
 /// Pairs of one grid cell (or quadrant of it), splitting it while that pays.
-fn cell_pairs<F>(
-    boxes: &[Aabb],
+fn cell_pairs<F, V>(
+    all: &Items<'_, V>,
     items: &[u32],
     test: &F,
     grid: &Grid,
@@ -229,7 +247,9 @@ fn cell_pairs<F>(
 ) -> Hits
 where
     F: Fn(u32, u32) -> bool + Sync,
+    V: Fn(u32) -> [u32; 3] + Sync,
 {
+    let boxes = all.boxes;
     if items.len() > LEAF_ITEMS && depth < MAX_DEPTH {
         let mid = [
             0.5 * (region.min[0] + region.max[0]),
@@ -275,43 +295,71 @@ where
                             if up { region.hi[1] } else { mid[1] },
                         ],
                     };
-                    cell_pairs(boxes, &sub, test, grid, cell, r, depth + 1)
+                    cell_pairs(all, &sub, test, grid, cell, r, depth + 1)
                 })
                 .reduce(Hits::default, Hits::merge);
         }
     }
-    leaf_pairs(boxes, items, test, Some((grid, cell, region)))
+    leaf_pairs(all, items, test, Some((grid, cell, region)))
 }
 
 /// All-pairs test within one leaf; `owner` decides which leaf a pair belongs to (the one
 /// holding the lower-left corner of the intersection of the two boxes). `None`: one leaf
-/// holds everything.
-fn leaf_pairs<F>(
-    boxes: &[Aabb],
+/// holds everything. The leaf's boxes, UV indices and lower-left cells are gathered first,
+/// so that the pair loop reads them from one place: most pairs of neighbouring triangles
+/// share a vertex, and only the others reach `test`.
+fn leaf_pairs<F, V>(
+    all: &Items<'_, V>,
     items: &[u32],
     test: &F,
     owner: Option<(&Grid, (u64, u64), Region)>,
 ) -> Hits
 where
     F: Fn(u32, u32) -> bool + Sync,
+    V: Fn(u32) -> [u32; 3] + Sync,
 {
+    struct Local {
+        b: Aabb,
+        v: [u32; 3],
+        /// The grid cell of the box's lower-left corner. A cell coordinate is a
+        /// non-decreasing function of the position, so the cell of the intersection's
+        /// lower-left corner (the larger of the two minima per axis) is the larger of the two
+        /// boxes' cells per axis.
+        cell: [u64; 2],
+    }
+    let local: Vec<Local> = items
+        .iter()
+        .map(|&i| {
+            let b = all.boxes[i as usize];
+            let cell = owner.map_or([0; 2], |(grid, _, _)| {
+                [grid.coord(b.min[0], 0), grid.coord(b.min[1], 1)]
+            });
+            Local {
+                b,
+                v: (all.vertices)(i),
+                cell,
+            }
+        })
+        .collect();
     let mut hits = Hits::default();
-    for (a, &i) in items.iter().enumerate() {
-        let bi = &boxes[i as usize];
-        for &j in &items[a + 1..] {
-            let bj = &boxes[j as usize];
-            if !bi.intersects(bj) {
+    for (a, li) in local.iter().enumerate() {
+        for (lj, &j) in local[a + 1..].iter().zip(&items[a + 1..]) {
+            if !li.b.intersects(&lj.b) {
                 continue;
             }
-            if let Some((grid, (cx, cy), r)) = owner {
-                let p = [bi.min[0].max(bj.min[0]), bi.min[1].max(bj.min[1])];
-                if grid.coord(p[0], 0) != cx
-                    || grid.coord(p[1], 1) != cy
+            if let Some((_, (cx, cy), r)) = owner {
+                let p = [li.b.min[0].max(lj.b.min[0]), li.b.min[1].max(lj.b.min[1])];
+                if li.cell[0].max(lj.cell[0]) != cx
+                    || li.cell[1].max(lj.cell[1]) != cy
                     || !(r.lo[0] <= p[0] && p[0] < r.hi[0] && r.lo[1] <= p[1] && p[1] < r.hi[1])
                 {
                     continue;
                 }
             }
+            if li.v.iter().any(|v| lj.v.contains(v)) {
+                continue;
+            }
+            let i = items[a];
             let (i, j) = if i < j { (i, j) } else { (j, i) };
             if test(i, j) {
                 hits.push((i, j));
@@ -373,6 +421,37 @@ pub fn segments_cross(p: [[f64; 2]; 2], q: [[f64; 2]; 2], eps: f64) -> bool {
     opposite(d1, d2) && opposite(d3, d4)
 }
 
+/// Whether two segments cross, touch, or come within `eps` of each other (closed segments:
+/// an endpoint on the other one, collinear overlaps and near misses all count).
+fn segments_meet(p: [[f64; 2]; 2], q: [[f64; 2]; 2], eps: f64) -> bool {
+    let (dp, dq) = (sub2(p[1], p[0]), sub2(q[1], q[0]));
+    let o = [
+        cross2(dp, sub2(q[0], p[0])),
+        cross2(dp, sub2(q[1], p[0])),
+        cross2(dq, sub2(p[0], q[0])),
+        cross2(dq, sub2(p[1], q[0])),
+    ];
+    if o[0] * o[1] < 0.0 && o[2] * o[3] < 0.0 {
+        return true;
+    }
+    let distance = |x: [f64; 2], s: [[f64; 2]; 2]| {
+        let d = sub2(s[1], s[0]);
+        let len2 = dot2(d, d);
+        let t = if len2 > 0.0 {
+            (dot2(sub2(x, s[0]), d) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let r = sub2(x, [s[0][0] + t * d[0], s[0][1] + t * d[1]]);
+        r[0].hypot(r[1])
+    };
+    distance(p[0], q)
+        .min(distance(p[1], q))
+        .min(distance(q[0], p))
+        .min(distance(q[1], p))
+        <= eps
+}
+
 /// Boundary edges of a UV map: unordered pairs `[a, b]`, `a < b`, of distinct UV indices used
 /// by exactly one triangle, sorted.
 pub fn boundary_edges(uv_triangles: &[[u32; 3]]) -> Vec<[u32; 2]> {
@@ -414,8 +493,28 @@ pub fn boundary_edges(uv_triangles: &[[u32; 3]]) -> Vec<[u32; 2]> {
 /// Pairs of `edges` (segments between `uv` points) without a common end that cross by more
 /// than `eps` ([`segments_cross`]).
 fn crossing_pairs(uv: &[[f64; 2]], edges: &[[u32; 2]], eps: f64) -> Hits {
+    edge_pairs(uv, edges, 0.0, |p, q| segments_cross(p, q, eps))
+}
+
+/// Pairs of `edges` without a common UV index for which `test` holds, their boxes grown by
+/// `margin` to find the candidates.
+fn edge_pairs(
+    uv: &[[f64; 2]],
+    edges: &[[u32; 2]],
+    margin: f64,
+    test: impl Fn([[f64; 2]; 2], [[f64; 2]; 2]) -> bool + Sync,
+) -> Hits {
     let seg = |e: &[u32; 2]| [uv[e[0] as usize], uv[e[1] as usize]];
-    let seg_boxes: Vec<Aabb> = edges.par_iter().map(|e| Aabb::of(&seg(e))).collect();
+    let seg_boxes: Vec<Aabb> = edges
+        .par_iter()
+        .map(|e| {
+            let b = Aabb::of(&seg(e));
+            Aabb {
+                min: [b.min[0] - margin, b.min[1] - margin],
+                max: [b.max[0] + margin, b.max[1] + margin],
+            }
+        })
+        .collect();
     let seg_active: Vec<u32> = (0..edges.len() as u32)
         .into_par_iter()
         .filter(|&e| {
@@ -437,12 +536,12 @@ fn crossing_pairs(uv: &[[f64; 2]], edges: &[[u32; 2]], eps: f64) -> Hits {
             .sum::<f64>()
             / seg_active.len() as f64
     };
-    candidate_pairs(&seg_boxes, &seg_active, mean_len, |i, j| {
-        let (ei, ej) = (&edges[i as usize], &edges[j as usize]);
-        if ei.iter().any(|v| ej.contains(v)) {
-            return false;
-        }
-        segments_cross(seg(ei), seg(ej), eps)
+    let ends = |e: u32| {
+        let [a, b] = edges[e as usize];
+        [a, b, b]
+    };
+    candidate_pairs(&seg_boxes, &seg_active, ends, mean_len, |i, j| {
+        test(seg(&edges[i as usize]), seg(&edges[j as usize]))
     })
 }
 
@@ -459,6 +558,135 @@ pub fn boundary_crossings(uv: &[[f64; 2]], edges: &[[u32; 2]]) -> usize {
     }
     let eps = OVERLAP_REL_TOL * (extent.max[0] - extent.min[0]).max(extent.max[1] - extent.min[1]);
     crossing_pairs(uv, edges, eps.max(0.0)).count
+}
+
+/// How far (radians) the UV angles around a vertex may be from closing its fan once, for
+/// [`injective_by_boundary`]: 2π at an interior vertex (the angles of a closed fan of
+/// counter-clockwise triangles sum to a multiple of 2π, up to rounding), below 2π at a
+/// boundary vertex.
+pub const FAN_ANGLE_TOL: f64 = 1e-6;
+
+/// Whether the map is proved globally injective from its boundary alone: it is a local
+/// homeomorphism of one connected chart whose boundary loops are simple and apart. `false`
+/// proves nothing: the full test ([`overlaps`]) must decide.
+///
+/// A local homeomorphism of a connected chart: every triangle counter-clockwise with an area
+/// above the zero-area tolerance ([`super::ZERO_AREA_REL_TOL`] of the total), every directed
+/// edge used once and every edge by at most two triangles (a consistently oriented manifold),
+/// every vertex on none or two boundary edges (no pinch), one connected piece, and around every
+/// vertex UV angles that close its fan exactly once (2π at an interior vertex, less than 2π at
+/// a boundary one, within [`FAN_ANGLE_TOL`]; more means the fan wraps around its vertex twice).
+/// For such a map the number of triangles over a point off the boundary's image is the sum of
+/// the boundary loops' winding numbers around it (the degree of the map there), so it is at
+/// most one everywhere when the loops are simple and disjoint. Those are tested strictly:
+/// no two boundary edges without a common vertex cross, touch, or come within the tolerance ε
+/// of [`overlaps`] (a loop touching itself at a vertex is not simple; [`boundary_crossings`]
+/// does not count it). Cost O(n) (counting sorts and one pass over the triangles), against
+/// the full test's candidate pairs.
+pub fn injective_by_boundary(uv: &[[f64; 2]], uv_triangles: &[[u32; 3]]) -> bool {
+    if uv_triangles.is_empty() {
+        return false;
+    }
+    let corners = |t: &[u32; 3]| -> [[f64; 2]; 3] { t.map(|i| uv[i as usize]) };
+    let total: f64 = uv_triangles
+        .par_iter()
+        .map(|t| twice_signed_area_uv(&corners(t)).abs())
+        .sum();
+    let tol = ZERO_AREA_REL_TOL * total;
+    let counter_clockwise = uv_triangles
+        .par_iter()
+        .all(|t| twice_signed_area_uv(&corners(t)) > tol);
+    if !(total.is_finite() && total > 0.0 && counter_clockwise) {
+        return false;
+    }
+    let n = uv.len();
+    // Corners 3t + k (edge t[k] → t[k + 1]) grouped by the edge's smaller end.
+    let (start, by_end) = group_by_key(n, |emit| {
+        for (t, tri) in uv_triangles.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                emit(a.min(b) as usize, (3 * t + k) as u32);
+            }
+        }
+    });
+    // Per smaller end: its boundary edges, or `None` where an edge is used twice in one
+    // direction or by three triangles or more.
+    let boundary: Option<Vec<Vec<[u32; 2]>>> = (0..n)
+        .into_par_iter()
+        .with_min_len(4096)
+        .map(|a| {
+            let mut ends: Vec<(u32, bool)> = by_end[start[a]..start[a + 1]]
+                .iter()
+                .map(|&c| {
+                    let (t, k) = (c as usize / 3, c as usize % 3);
+                    let (p, q) = (uv_triangles[t][k], uv_triangles[t][(k + 1) % 3]);
+                    (p.max(q), p == a as u32)
+                })
+                .collect();
+            ends.sort_unstable();
+            let mut out = Vec::new();
+            for group in ends.chunk_by(|x, y| x.0 == y.0) {
+                match group {
+                    [(b, _)] => out.push([a as u32, *b]),
+                    [(_, f), (_, g)] if f != g => {}
+                    _ => return None,
+                }
+            }
+            Some(out)
+        })
+        .collect();
+    let Some(boundary) = boundary else {
+        return false;
+    };
+    let edges: Vec<[u32; 2]> = boundary.into_iter().flatten().collect();
+    let mut boundary_degree = vec![0u8; n];
+    for e in &edges {
+        for &v in e {
+            boundary_degree[v as usize] = boundary_degree[v as usize].saturating_add(1);
+        }
+    }
+    if boundary_degree.iter().any(|&d| d != 0 && d != 2) {
+        return false;
+    }
+    let angles: Vec<[f64; 3]> = uv_triangles
+        .par_iter()
+        .map(|t| {
+            let q = corners(t);
+            std::array::from_fn(|k| {
+                let (e1, e2) = (sub2(q[(k + 1) % 3], q[k]), sub2(q[(k + 2) % 3], q[k]));
+                cross2(e1, e2).atan2(dot2(e1, e2))
+            })
+        })
+        .collect();
+    let mut fan = vec![0.0f64; n];
+    let mut pieces = Dsu::new(n);
+    for (t, a) in uv_triangles.iter().zip(&angles) {
+        for k in 0..3 {
+            fan[t[k] as usize] += a[k];
+        }
+        pieces.union(t[0], t[1]);
+        pieces.union(t[0], t[2]);
+    }
+    let full = std::f64::consts::TAU;
+    let closes_once = uv_triangles.iter().flatten().all(|&v| {
+        let sum = fan[v as usize];
+        if boundary_degree[v as usize] == 2 {
+            sum < full - FAN_ANGLE_TOL
+        } else {
+            (sum - full).abs() <= FAN_ANGLE_TOL
+        }
+    });
+    let root = pieces.find(uv_triangles[0][0]);
+    let connected = uv_triangles.iter().all(|t| pieces.find(t[0]) == root);
+    if !(closes_once && connected) {
+        return false;
+    }
+    let mut extent = Aabb::EMPTY;
+    for e in &edges {
+        extent = extent.union(Aabb::of(&[uv[e[0] as usize], uv[e[1] as usize]]));
+    }
+    let eps = OVERLAP_REL_TOL * (extent.max[0] - extent.min[0]).max(extent.max[1] - extent.min[1]);
+    edge_pairs(uv, &edges, eps, |p, q| segments_meet(p, q, eps)).count == 0
 }
 
 /// Global overlap check of a UV map (see the module documentation for every definition).
@@ -516,12 +744,13 @@ pub fn overlaps(uv: &[[f64; 2]], uv_triangles: &[[u32; 3]]) -> OverlapReport {
             .sum::<f64>()
             / active.len() as f64
     };
-    let tri_hits = candidate_pairs(&boxes, &active, mean_edge, |i, j| {
-        let (ti, tj) = (&uv_triangles[i as usize], &uv_triangles[j as usize]);
-        if ti.iter().any(|v| tj.contains(v)) {
-            return false;
-        }
-        triangles_overlap(&corners(ti), &corners(tj), eps)
+    let corners_of = |t: u32| uv_triangles[t as usize];
+    let tri_hits = candidate_pairs(&boxes, &active, corners_of, mean_edge, |i, j| {
+        triangles_overlap(
+            &corners(&uv_triangles[i as usize]),
+            &corners(&uv_triangles[j as usize]),
+            eps,
+        )
     });
     drop(boxes);
 
@@ -936,6 +1165,114 @@ mod tests {
             (pairs, crossings)
         );
         assert_eq!(uv_charts(&tris), 1);
+    }
+
+    /// A strip of `nx × 2` quads wound into a spiral: x ↦ angle `turn` · x / nx (radians),
+    /// y ↦ radius 3 + `growth` · x + 0.3 y. Fold-free; it overlaps itself where a turn's
+    /// growth is below the strip's width 0.6.
+    fn spiral(nx: u32, turn: f64, growth: f64) -> (Vec<[f64; 2]>, Vec<[u32; 3]>) {
+        let (mut uv, tris) = grid(nx, 2);
+        for p in &mut uv {
+            // Clockwise in x, outwards in y: counter-clockwise triangles.
+            let (a, r) = (
+                -turn * p[0] / f64::from(nx),
+                3.0 + growth * p[0] + 0.3 * p[1],
+            );
+            *p = [r * a.cos(), r * a.sin()];
+        }
+        (uv, tris)
+    }
+
+    fn full_test(uv: &[[f64; 2]], tris: &[[u32; 3]]) -> bool {
+        let r = overlaps(uv, tris);
+        r.overlapping_pairs == 0 && r.boundary_intersections == 0
+    }
+
+    #[test]
+    fn the_boundary_proves_a_fold_free_chart_injective() {
+        let (mut uv, tris) = grid(40, 30);
+        for (k, p) in uv.iter_mut().enumerate() {
+            if p[0] > 0.0 && p[0] < 40.0 && p[1] > 0.0 && p[1] < 30.0 {
+                p[0] += 0.3 * ((k as f64) * 1.7).sin();
+                p[1] += 0.3 * ((k as f64) * 2.3).cos();
+            }
+        }
+        assert!(injective_by_boundary(&uv, &tris));
+        // Wound 2.5 times around: clear of itself where each turn grows by more than the
+        // strip's width (1.2 here), over itself where it grows by less (0.276; 0.3 would put
+        // the next turn's inner edge exactly through a vertex of the first end, a loop
+        // touching itself, which the strict test refuses too).
+        let (uv, tris) = spiral(300, 5.0 * std::f64::consts::PI, 0.01);
+        assert!(injective_by_boundary(&uv, &tris));
+        assert!(full_test(&uv, &tris));
+        for growth in [0.0023, 0.0025] {
+            let (uv, tris) = spiral(300, 5.0 * std::f64::consts::PI, growth);
+            assert!(!injective_by_boundary(&uv, &tris), "growth {growth}");
+            assert!(!full_test(&uv, &tris));
+        }
+    }
+
+    /// What the boundary proves injective, the full test finds injective: 400 random jitters of
+    /// a strip (some folded) wound into spirals of random turn and growth, many of them
+    /// proved and many overlapping.
+    #[test]
+    fn what_the_boundary_proves_the_full_test_confirms() {
+        let mut rng = crate::rng::SplitMix64::new(7);
+        let (mut proved, mut overlapping) = (0, 0);
+        for _ in 0..400 {
+            let (turn, growth) = (rng.range(0.5, 12.0), rng.range(0.0, 0.05));
+            let (mut uv, tris) = grid(10, 2);
+            // Up to 0.3 of a quad: some fold, most do not.
+            let jitter = rng.range(0.0, 0.3);
+            for p in &mut uv {
+                p[0] += jitter * rng.symmetric();
+                p[1] += jitter * rng.symmetric();
+            }
+            for p in &mut uv {
+                let (a, r) = (-turn * p[0] / 10.0, 3.0 + 10.0 * growth * p[0] + 0.3 * p[1]);
+                *p = [r * a.cos(), r * a.sin()];
+            }
+            let full = full_test(&uv, &tris);
+            if injective_by_boundary(&uv, &tris) {
+                assert!(full, "turn {turn}, growth {growth}");
+                proved += 1;
+            }
+            overlapping += usize::from(!full);
+        }
+        assert!(
+            proved >= 50 && overlapping >= 50,
+            "{proved} proved, {overlapping} overlapping"
+        );
+    }
+
+    #[test]
+    fn the_boundary_proves_nothing_where_the_chart_is_not_locally_injective() {
+        // A fan of 12 triangles of 60° each around one vertex: it wraps twice (the full test
+        // cannot see it either: all its triangles share that vertex).
+        let mut uv = vec![[0.0, 0.0]];
+        for k in 0..12 {
+            let a = f64::from(k) * std::f64::consts::FRAC_PI_3;
+            uv.push([a.cos(), a.sin()]);
+        }
+        let fan: Vec<[u32; 3]> = (0..12).map(|k| [0, 1 + k, 1 + (k + 1) % 12]).collect();
+        assert!(!injective_by_boundary(&uv, &fan));
+        // A flipped triangle; two pieces (one inside the other); a directed edge used twice.
+        let (mut uv, tris) = grid(4, 4);
+        uv[6] = [3.5, 3.5];
+        assert!(!injective_by_boundary(&uv, &tris));
+        let (uv, mut tris) = grid(4, 4);
+        let (mut inner_uv, inner) = grid(1, 1);
+        inner_uv
+            .iter_mut()
+            .for_each(|p| *p = [1.2 + 0.5 * p[0], 1.2 + 0.5 * p[1]]);
+        let mut all_uv = uv.clone();
+        all_uv.extend(inner_uv);
+        tris.extend(inner.iter().map(|t| t.map(|v| v + uv.len() as u32)));
+        assert!(!injective_by_boundary(&all_uv, &tris));
+        assert!(!full_test(&all_uv, &tris));
+        let (uv, mut tris) = grid(2, 2);
+        tris.push(tris[0].map(|v| v));
+        assert!(!injective_by_boundary(&uv, &tris));
     }
 
     #[test]

@@ -538,9 +538,11 @@ fn refine_and_score(
         t.metrics += s.elapsed();
         return Ok((refine, dist, overlaps));
     }
-    let dist = match unchanged {
-        Some(r) => r.before.clone(),
-        None => distortion(&mesh.positions, &mesh.triangles, uv, &mesh.triangles),
+    let measured = refine.as_ref().and_then(|r| r.measured.clone());
+    let dist = match (unchanged, measured) {
+        (Some(r), _) => r.before.clone(),
+        (None, Some(d)) => d,
+        (None, None) => distortion(&mesh.positions, &mesh.triangles, uv, &mesh.triangles),
     };
     let overlaps = crate::metrics::overlaps(uv, &mesh.triangles);
     t.metrics += s.elapsed();

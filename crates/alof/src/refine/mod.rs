@@ -55,6 +55,13 @@ pub const ISOTROPIC_OPENING_FROM: usize = 50_000;
 /// (docs/method.md, "The refinement's parameters").
 pub const FROZEN_WEIGHTS_FROM: usize = 250_000;
 
+/// From [`FROZEN_WEIGHTS_FROM`] vertices, the refinement from the paper's fold-free map stops
+/// once a step lowers the energy by less than this fraction of its excess over an isometry
+/// (below, 1%): there every lagged step costs a pass over the whole factor, and the steps
+/// after the third gained less than 0.03% of L² on a 1M-vertex scan (docs/method.md, "The
+/// refinement's parameters").
+pub const FROZEN_EXCESS_TOLERANCE: f64 = 0.1;
+
 /// The isotropic opening ends once a step gains less than this fraction of the energy.
 pub const ISOTROPIC_OPENING_UNTIL: f64 = 0.03;
 
@@ -183,6 +190,9 @@ pub struct RefineReport {
     /// The kept map's distortion and overlaps where the refinement measured them on exactly
     /// that map (a carried map kept as it is), so that the caller need not measure again.
     pub(crate) scored: Option<(Distortion, crate::metrics::OverlapReport)>,
+    /// The kept map's distortion where the refinement measured it on exactly that map (its
+    /// overlaps not measured), so that the caller need not measure it again.
+    pub(crate) measured: Option<Distortion>,
 }
 
 impl RefineReport {
@@ -198,6 +208,7 @@ impl RefineReport {
             scaffolds: 0,
             coarse: None,
             scored: None,
+            measured: None,
         }
     }
 }
@@ -297,24 +308,24 @@ fn refine_into(
         };
         if report.path != RefinePath::PaperKept {
             *uv = candidate;
+            report.measured = Some(after);
         }
         return Ok(());
     }
     // The paper's map folds. On a large chart, the Tutte start's refinement on a decimated copy
     // first, carried to every vertex; where that fails, the fine Tutte path below.
     if positions.len() >= options.coarse_to_fine_from {
-        if let Ok((mut candidate, coarse, scored)) =
+        if let Ok((mut candidate, coarse, (carried, overlaps))) =
             coarse_to_fine(positions, triangles, loops, options)
         {
-            let on_copy = coarse.boundary_on_copy;
             report.coarse = Some(coarse);
-            if positions.len() >= FROZEN_WEIGHTS_FROM && !on_copy {
+            if let Some(overlaps) = overlaps {
                 // Fold-free by construction and checked injective: kept as it is (a global
                 // step costs more here than the whole carrying over; measurements in
                 // docs/method.md, "Coarse to fine").
                 report.path = RefinePath::RefinedFromCoarse;
                 report.overlaps_prevented = options.prevent_overlaps;
-                report.scored = Some(scored);
+                report.scored = Some((carried, overlaps));
                 *uv = candidate;
                 return Ok(());
             }
@@ -330,6 +341,7 @@ fn refine_into(
             {
                 report.path = RefinePath::RefinedFromCoarse;
                 *uv = candidate;
+                report.measured = Some(after);
                 return Ok(());
             }
         }
@@ -363,6 +375,7 @@ fn refine_into(
                 Ok(after) if valid(&after) => {
                     report.path = RefinePath::RefinedFromTutte;
                     *uv = candidate;
+                    report.measured = Some(after);
                     return Ok(());
                 }
                 // A uniform Tutte embedding of a long tube (a limb) or of a nearly closed
@@ -417,6 +430,7 @@ fn refine_into(
     }
     report.path = RefinePath::RefinedFromUntangled;
     *uv = candidate;
+    report.measured = Some(after);
     Ok(())
 }
 
@@ -450,11 +464,12 @@ pub struct CoarseReport {
     pub boundary_on_copy: bool,
 }
 
-/// A carried map, the copy's figures, and the map's distortion and overlaps.
+/// A carried map, the copy's figures, and the map's distortion and (where it is kept as it
+/// is) overlaps.
 type Carried = (
     Vec<[f64; 2]>,
     CoarseReport,
-    (Distortion, crate::metrics::OverlapReport),
+    (Distortion, Option<crate::metrics::OverlapReport>),
 );
 
 /// The start of `progressive`: the chart decimated, its Tutte start refined there, the map
@@ -530,9 +545,16 @@ fn coarse_to_fine(
                 carried.flipped, carried.zero_area
             )));
         }
-        // Measured in full (not only tested), so that a kept map's report reuses it.
-        let overlaps = crate::metrics::overlaps(&uv, triangles);
-        if options.prevent_overlaps && !overlap_free(&overlaps) {
+        // Measured in full (not only tested) where the map is kept as it is, so that its
+        // report reuses it.
+        let as_is =
+            positions.len() >= FROZEN_WEIGHTS_FROM && boundary == progressive::Boundary::Free;
+        let overlaps = as_is.then(|| crate::metrics::overlaps(&uv, triangles));
+        let overlapping = match &overlaps {
+            Some(o) => !overlap_free(o),
+            None => options.prevent_overlaps && !injective(&uv, triangles),
+        };
+        if options.prevent_overlaps && overlapping {
             return Err(Error::Numerical("the carried map overlaps itself".into()));
         }
         let report = CoarseReport {
@@ -650,9 +672,12 @@ fn smallest_relative_area(uv: &[[f64; 2]], triangles: &[[u32; 3]]) -> f64 {
     smallest / sum
 }
 
-/// No overlapping triangle pair and no boundary self-intersection ([`crate::metrics::overlaps`]).
+/// No overlapping triangle pair and no boundary self-intersection ([`crate::metrics::overlaps`]):
+/// proved from the boundary alone where the map is a local homeomorphism of one connected
+/// chart ([`crate::metrics::injective_by_boundary`]), else by the full test.
 pub(crate) fn injective(uv: &[[f64; 2]], triangles: &[[u32; 3]]) -> bool {
-    overlap_free(&crate::metrics::overlaps(uv, triangles))
+    crate::metrics::injective_by_boundary(uv, triangles)
+        || overlap_free(&crate::metrics::overlaps(uv, triangles))
 }
 
 /// An overlap report with no overlapping pair and no boundary intersection.
@@ -733,7 +758,12 @@ fn minimize_and_score(
         // what is left to gain; stop once a step gains less than 1% of it. From our own far
         // starts this stop comes too early, so it is not used there. Measurements in
         // docs/method.md, "The fold-free refinement".
-        excess_tolerance: if near { 1e-2 } else { 0.0 },
+        // A chart of frozen weights stops at 10% of the excess (`FROZEN_EXCESS_TOLERANCE`).
+        excess_tolerance: match (near, frozen) {
+            (false, _) => 0.0,
+            (true, false) => 1e-2,
+            (true, true) => FROZEN_EXCESS_TOLERANCE,
+        },
         // From the paper's map the weights are nearly isotropic (σ ≈ 1): the isotropic step
         // (one N×N system for both coordinates instead of a coupled 2N×2N one) takes as many
         // iterations to the same L². From our far starts it needs more and can stall (see
