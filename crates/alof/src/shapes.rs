@@ -519,6 +519,30 @@ pub fn hemisphere(n_rings: usize) -> TriMesh {
     spherical_cap(1.0, 0.5 * PI, n_rings)
 }
 
+/// A tube of radius 1 and length `length` around the z axis, welded around: an annulus whose
+/// uniform Tutte embedding shrinks the far end by about e^(−2π·length/circumference) per unit.
+pub fn open_tube(n_around: usize, n_along: usize, length: f64) -> TriMesh {
+    let mut positions = Vec::new();
+    for k in 0..=n_along {
+        for j in 0..n_around {
+            let a = std::f64::consts::TAU * j as f64 / n_around as f64;
+            positions.push([a.cos(), a.sin(), length * k as f64 / n_along as f64]);
+        }
+    }
+    let id = |k: usize, j: usize| (k * n_around + j % n_around) as u32;
+    let mut triangles = Vec::new();
+    for k in 0..n_along {
+        for j in 0..n_around {
+            triangles.push([id(k, j), id(k, j + 1), id(k + 1, j + 1)]);
+            triangles.push([id(k, j), id(k + 1, j + 1), id(k + 1, j)]);
+        }
+    }
+    TriMesh {
+        positions,
+        triangles,
+    }
+}
+
 /// Closed torus: tube radius `minor` around a circle of radius `major` in the plane z = 0,
 /// `nu` vertices around the big circle and `nv` around the tube (`nu, nv ≥ 3`), each quad
 /// split along one diagonal; outward normals. Vertex (i, j) has index `j·nu + i` and sits at

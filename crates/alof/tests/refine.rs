@@ -7,7 +7,7 @@ use alof::mesh::{Topology, TriMesh};
 use alof::metrics::distortion;
 use alof::refine::slim::max_injective_step;
 use alof::refine::{Energy, RefineOptions, RefinePath, refine_chart};
-use alof::shapes::{cylinder_patch, flat_irregular, spherical_cap};
+use alof::shapes::{cylinder_patch, flat_irregular, open_tube, spherical_cap};
 use alof::{Options, UvScale, parameterize};
 use proptest::prelude::*;
 
@@ -146,30 +146,6 @@ proptest! {
     }
 }
 
-/// A tube of radius 1 and length `length` around the z axis, welded around: an annulus whose
-/// uniform Tutte embedding shrinks the far end by about e^(−2π·length/circumference) per unit.
-fn tube(n_around: usize, n_along: usize, length: f64) -> TriMesh {
-    let mut positions = Vec::new();
-    for k in 0..=n_along {
-        for j in 0..n_around {
-            let a = std::f64::consts::TAU * j as f64 / n_around as f64;
-            positions.push([a.cos(), a.sin(), length * k as f64 / n_along as f64]);
-        }
-    }
-    let id = |k: usize, j: usize| (k * n_around + j % n_around) as u32;
-    let mut triangles = Vec::new();
-    for k in 0..n_along {
-        for j in 0..n_around {
-            triangles.push([id(k, j), id(k, j + 1), id(k + 1, j + 1)]);
-            triangles.push([id(k, j), id(k + 1, j + 1), id(k + 1, j)]);
-        }
-    }
-    TriMesh {
-        positions,
-        triangles,
-    }
-}
-
 /// A folded map of a tube along z: every ring (x, y) scaled by 1 + z/10 (concentric rings,
 /// each a little wider than the last), and mirrored (x → −x) beyond `mirror_from`, so that
 /// the map folds over along the ring there.
@@ -185,7 +161,7 @@ fn folded_tube_start(mesh: &TriMesh, mirror_from: f64) -> Vec<[f64; 2]> {
 }
 #[test]
 fn a_folded_long_tube_is_untangled_where_the_tutte_start_underflows() {
-    let mesh = tube(24, 120, 40.0);
+    let mesh = open_tube(24, 120, 40.0);
     let loops = Topology::build(&mesh).unwrap().boundary_loops().to_vec();
     assert_eq!(loops.len(), 2);
     // A folded start: the rings stacked concentrically, each a little wider than the last,
@@ -473,7 +449,7 @@ fn coarse_to_fine_takes_disks_with_and_without_holes() {
 /// chart takes the fine path (here a tube of 5 circumferences, whose fine Tutte start holds).
 #[test]
 fn a_tube_whose_copy_has_a_degenerate_tutte_start_takes_the_fine_path() {
-    let mesh = tube(48, 240, 32.0);
+    let mesh = open_tube(48, 240, 32.0);
     let loops = Topology::build(&mesh).unwrap().boundary_loops().to_vec();
     let mut uv = folded_tube_start(&mesh, 16.0);
     let mut options = RefineOptions::default();

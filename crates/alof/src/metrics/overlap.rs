@@ -431,7 +431,10 @@ fn segments_meet(p: [[f64; 2]; 2], q: [[f64; 2]; 2], eps: f64) -> bool {
         cross2(dq, sub2(p[0], q[0])),
         cross2(dq, sub2(p[1], q[0])),
     ];
-    if o[0] * o[1] < 0.0 && o[2] * o[3] < 0.0 {
+    // Signs compared, not multiplied: a product of two cross products underflows on tiny
+    // coordinates.
+    let opposite = |a: f64, b: f64| (a < 0.0 && b > 0.0) || (a > 0.0 && b < 0.0);
+    if opposite(o[0], o[1]) && opposite(o[2], o[3]) {
         return true;
     }
     let distance = |x: [f64; 2], s: [[f64; 2]; 2]| {
@@ -547,10 +550,11 @@ fn edge_pairs(
 
 /// Boundary intersections of a fold-free chart map: pairs of its boundary `edges` that cross,
 /// with the tolerance of [`overlaps`] (ε relative to the extent of the edges' end points).
-/// For a connected chart whose triangles are all counter-clockwise this is the whole test of
-/// global injectivity: the map overlaps itself exactly where its boundary loops are not simple
-/// and disjoint (the number of preimages of a point is the sum of the boundary loops' winding
-/// numbers around it), so 0 here means no overlap, up to ε.
+/// For a locally injective map of one connected chart (the conditions of
+/// [`injective_by_boundary`]) a crossing means an overlap (the number of preimages of a point
+/// is the sum of the boundary loops' winding numbers around it); the converse needs the loops
+/// simple, which a loop touching itself at a vertex, or within ε, is not, and which this count
+/// does not see ([`injective_by_boundary`] tests it strictly).
 pub fn boundary_crossings(uv: &[[f64; 2]], edges: &[[u32; 2]]) -> usize {
     let mut extent = Aabb::EMPTY;
     for e in edges {
@@ -581,10 +585,12 @@ pub const FAN_ANGLE_TOL: f64 = 1e-6;
 /// most one everywhere when the loops are simple and disjoint. Those are tested strictly:
 /// no two boundary edges without a common vertex cross, touch, or come within the tolerance ε
 /// of [`overlaps`] (a loop touching itself at a vertex is not simple; [`boundary_crossings`]
-/// does not count it). Cost O(n) (counting sorts and one pass over the triangles), against
-/// the full test's candidate pairs.
+/// does not count it). Cost O(n): a few passes over the triangles, a counting sort of their
+/// edges with a small sort per vertex, and the boundary's candidate pairs; against the full
+/// test's candidate pairs of all triangles.
 pub fn injective_by_boundary(uv: &[[f64; 2]], uv_triangles: &[[u32; 3]]) -> bool {
-    if uv_triangles.is_empty() {
+    // Corners are numbered 3t + k in a u32.
+    if uv_triangles.is_empty() || uv_triangles.len() > (u32::MAX / 3) as usize {
         return false;
     }
     let corners = |t: &[u32; 3]| -> [[f64; 2]; 3] { t.map(|i| uv[i as usize]) };
@@ -639,6 +645,10 @@ pub fn injective_by_boundary(uv: &[[f64; 2]], uv_triangles: &[[u32; 3]]) -> bool
         return false;
     };
     let edges: Vec<[u32; 2]> = boundary.into_iter().flatten().collect();
+    if edges.is_empty() {
+        // A closed surface has no planar map without overlaps.
+        return false;
+    }
     let mut boundary_degree = vec![0u8; n];
     for e in &edges {
         for &v in e {
@@ -661,8 +671,8 @@ pub fn injective_by_boundary(uv: &[[f64; 2]], uv_triangles: &[[u32; 3]]) -> bool
     let mut fan = vec![0.0f64; n];
     let mut pieces = Dsu::new(n);
     for (t, a) in uv_triangles.iter().zip(&angles) {
-        for k in 0..3 {
-            fan[t[k] as usize] += a[k];
+        for (&v, &x) in t.iter().zip(a) {
+            fan[v as usize] += x;
         }
         pieces.union(t[0], t[1]);
         pieces.union(t[0], t[2]);
@@ -1271,7 +1281,7 @@ mod tests {
         assert!(!injective_by_boundary(&all_uv, &tris));
         assert!(!full_test(&all_uv, &tris));
         let (uv, mut tris) = grid(2, 2);
-        tris.push(tris[0].map(|v| v));
+        tris.push(tris[0]);
         assert!(!injective_by_boundary(&uv, &tris));
     }
 

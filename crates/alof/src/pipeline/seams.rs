@@ -596,9 +596,18 @@ impl Seamer<'_> {
             // Seams from where the Tutte start collapses, while it does; one from the farthest
             // vertex where it does not (but the map failed all the same).
             let mut added = 0;
+            // The failed refinement's Tutte start, of this very mesh (where it got that far).
+            let mut solved = flat
+                .report
+                .refine
+                .as_mut()
+                .and_then(|r| r.tutte_start.take());
             for _ in 0..MAX_SEAMS {
                 let loops = Topology::build(&mesh)?.boundary_loops().to_vec();
-                let target = tutte_collapsed(&mesh, &loops);
+                let target = match solved.take() {
+                    Some(uv) => Some(collapsed(&mesh, &uv)),
+                    None => tutte_collapsed(&mesh, &loops),
+                };
                 let collapsing = target.as_ref().is_some_and(|t| t.iter().any(|&c| c));
                 if !collapsing && added > 0 {
                     break;
@@ -658,6 +667,12 @@ impl Seamer<'_> {
 /// outer loop helps. `None` when the Tutte solve itself fails.
 fn tutte_collapsed(mesh: &TriMesh, loops: &[Vec<u32>]) -> Option<Vec<bool>> {
     let uv = crate::refine::tutte::tutte_embedding(&mesh.positions, &mesh.triangles, loops).ok()?;
+    Some(collapsed(mesh, &uv))
+}
+
+/// The vertices of the triangles that `uv` (a Tutte start of `mesh`, up to a similarity)
+/// collapses, as [`tutte_collapsed`] says.
+fn collapsed(mesh: &TriMesh, uv: &[[f64; 2]]) -> Vec<bool> {
     let area = |t: &[u32; 3]| signed_area_uv(t.map(|v| uv[v as usize]));
     let total: f64 = mesh.triangles.iter().map(|t| area(t).abs()).sum();
     let tol = crate::metrics::ZERO_AREA_REL_TOL * total;
@@ -670,5 +685,5 @@ fn tutte_collapsed(mesh: &TriMesh, loops: &[Vec<u32>]) -> Option<Vec<bool>> {
             }
         }
     }
-    Some(collapsed)
+    collapsed
 }

@@ -57,9 +57,9 @@ pub const FROZEN_WEIGHTS_FROM: usize = 250_000;
 
 /// From [`FROZEN_WEIGHTS_FROM`] vertices, the refinement from the paper's fold-free map stops
 /// once a step lowers the energy by less than this fraction of its excess over an isometry
-/// (below, 1%): there every lagged step costs a pass over the whole factor, and the steps
-/// after the third gained less than 0.03% of L² on a 1M-vertex scan (docs/method.md, "The
-/// refinement's parameters").
+/// (below, 1%): there every lagged step costs two triangular solves with the whole factor,
+/// and the steps after the third gained less than 0.03% of L² on a 1M-vertex scan
+/// (docs/method.md, "The refinement's parameters").
 pub const FROZEN_EXCESS_TOLERANCE: f64 = 0.1;
 
 /// The isotropic opening ends once a step gains less than this fraction of the energy.
@@ -193,6 +193,11 @@ pub struct RefineReport {
     /// The kept map's distortion where the refinement measured it on exactly that map (its
     /// overlaps not measured), so that the caller need not measure it again.
     pub(crate) measured: Option<Distortion>,
+    /// The chart's own Tutte start (normalised) where the refinement failed without
+    /// untangling because that start collapses (zero-area triangles), so that the seam
+    /// policy, which looks at where it collapses, need not solve it again. The seam policy
+    /// takes it; a chart that stays failed keeps it.
+    pub(crate) tutte_start: Option<Vec<[f64; 2]>>,
 }
 
 impl RefineReport {
@@ -209,6 +214,7 @@ impl RefineReport {
             coarse: None,
             scored: None,
             measured: None,
+            tutte_start: None,
         }
     }
 }
@@ -314,9 +320,11 @@ fn refine_into(
     }
     // The paper's map folds. On a large chart, the Tutte start's refinement on a decimated copy
     // first, carried to every vertex; where that fails, the fine Tutte path below.
+    // The chart's own Tutte start where coarse to fine computed it (its guard).
+    let mut fine_tutte = None;
     if positions.len() >= options.coarse_to_fine_from {
         if let Ok((mut candidate, coarse, (carried, overlaps))) =
-            coarse_to_fine(positions, triangles, loops, options)
+            coarse_to_fine(positions, triangles, loops, options, &mut fine_tutte)
         {
             report.coarse = Some(coarse);
             if let Some(overlaps) = overlaps {
@@ -349,18 +357,25 @@ fn refine_into(
         *report = RefineReport::empty(report.before.clone());
     }
     // First the Tutte start: guaranteed injective in exact arithmetic, and cheap.
-    let tutte_failure = match tutte::tutte_embedding(positions, triangles, loops) {
+    let tutte_start = match fine_tutte {
+        Some(uv) => Ok(uv),
+        None => tutte::tutte_embedding(positions, triangles, loops).map(|mut uv| {
+            normalize(positions, triangles, &mut uv, false);
+            uv
+        }),
+    };
+    let tutte_failure = match tutte_start {
         Err(e) => format!("the Tutte embedding failed: {e}"),
         Ok(mut candidate) => {
-            normalize(positions, triangles, &mut candidate, false);
             let start = distortion(positions, triangles, &candidate, triangles);
             if !options.untangle && start.zero_area > 0 {
                 // Collapsed below double precision: the refinement would not recover it, and
-                // the caller has a better cure (a seam).
+                // the caller has a better cure (a seam), which looks at where it collapses.
+                let zero_area = start.zero_area;
+                report.tutte_start = Some(candidate);
                 return Err(Error::Numerical(format!(
-                    "the Tutte start has {} zero-area triangles (it is numerically degenerate \
-                     on this mesh)",
-                    start.zero_area
+                    "the Tutte start has {zero_area} zero-area triangles (it is numerically \
+                     degenerate on this mesh)"
                 )));
             }
             match minimize_and_score(
@@ -474,12 +489,14 @@ type Carried = (
 
 /// The start of `progressive`: the chart decimated, its Tutte start refined there, the map
 /// carried back to every vertex; checked fold-free and (where overlaps are prevented)
-/// injective.
+/// injective. Where its guard computes the chart's own Tutte start, that is left in
+/// `fine_tutte` (normalised), for the fine path if this one fails.
 fn coarse_to_fine(
     positions: &[[f64; 3]],
     triangles: &[[u32; 3]],
     loops: &[Vec<u32>],
     options: &RefineOptions,
+    fine_tutte: &mut Option<Vec<[f64; 2]>>,
 ) -> Result<Carried, Error> {
     // The splits keep positive only the triangles with a 3D frame; a degenerate one (which
     // cleaning drops, but `refine_chart` may be given) takes the fine Tutte path instead.
@@ -508,7 +525,9 @@ fn coarse_to_fine(
     if let Some(predicted) = predicted {
         let mut fine = tutte::tutte_embedding(positions, triangles, loops)?;
         normalize(positions, triangles, &mut fine, false);
-        if !valid(&distortion(positions, triangles, &fine, triangles)) {
+        let degenerate = !valid(&distortion(positions, triangles, &fine, triangles));
+        *fine_tutte = Some(fine);
+        if degenerate {
             return Err(Error::Numerical(format!(
                 "the chart's own Tutte start is numerically degenerate (its smallest triangle \
                  predicted from the copy at {predicted:.1e} of the map's area)"
@@ -795,7 +814,53 @@ fn minimize_and_score(
 mod tests {
     use super::*;
     use crate::mesh::Topology;
-    use crate::shapes::{flat_irregular, spherical_cap};
+    use crate::shapes::{flat_irregular, open_tube, spherical_cap};
+
+    /// Where the Tutte path fails without untangling (a tube 6.4 circumferences long, whose
+    /// uniform Tutte start collapses its far end below double precision), the report keeps
+    /// the Tutte start it solved, for the seam policy to read instead of solving it again;
+    /// where the path holds (a short tube), nothing is kept.
+    #[test]
+    fn a_failed_tutte_path_keeps_its_start_for_the_seams() {
+        let options = RefineOptions {
+            untangle: false,
+            ..RefineOptions::default()
+        };
+        for (n_along, length, fails) in [(120, 40.0, true), (12, 4.0, false)] {
+            let mesh = open_tube(24, n_along, length);
+            let loops = Topology::build(&mesh).unwrap().boundary_loops().to_vec();
+            // Concentric rings, the far half mirrored: a start folded along the middle ring.
+            let mut uv: Vec<[f64; 2]> = mesh
+                .positions
+                .iter()
+                .map(|p| {
+                    let (s, m) = (
+                        1.0 + 0.1 * p[2],
+                        if p[2] > 0.5 * length { -1.0 } else { 1.0 },
+                    );
+                    [m * p[0] * s, p[1] * s]
+                })
+                .collect();
+            let report =
+                refine_chart(&mesh.positions, &mesh.triangles, &loops, &mut uv, &options).unwrap();
+            assert!(report.before.flipped > 0);
+            if fails {
+                assert_eq!(report.path, RefinePath::Failed, "{:?}", report.failure);
+                let mut tutte =
+                    tutte::tutte_embedding(&mesh.positions, &mesh.triangles, &loops).unwrap();
+                normalize(&mesh.positions, &mesh.triangles, &mut tutte, false);
+                assert_eq!(report.tutte_start, Some(tutte));
+            } else {
+                assert_eq!(
+                    report.path,
+                    RefinePath::RefinedFromTutte,
+                    "{:?}",
+                    report.failure
+                );
+                assert_eq!(report.tutte_start, None);
+            }
+        }
+    }
 
     /// The copy's Tutte start predicts the chart's own smallest Tutte triangle within the range
     /// the guard of coarse to fine ([`TUTTE_MARGIN`]) allows for: on a flat disk with holes
