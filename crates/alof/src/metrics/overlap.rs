@@ -556,12 +556,16 @@ fn edge_pairs(
 /// simple, which a loop touching itself at a vertex, or within ε, is not, and which this count
 /// does not see ([`injective_by_boundary`] tests it strictly).
 pub fn boundary_crossings(uv: &[[f64; 2]], edges: &[[u32; 2]]) -> usize {
+    crossing_pairs(uv, edges, edge_tolerance(uv, edges).max(0.0)).count
+}
+
+/// ε of [`overlaps`] over the extent of the end points of `edges` (−∞ without edges).
+fn edge_tolerance(uv: &[[f64; 2]], edges: &[[u32; 2]]) -> f64 {
     let mut extent = Aabb::EMPTY;
     for e in edges {
         extent = extent.union(Aabb::of(&[uv[e[0] as usize], uv[e[1] as usize]]));
     }
-    let eps = OVERLAP_REL_TOL * (extent.max[0] - extent.min[0]).max(extent.max[1] - extent.min[1]);
-    crossing_pairs(uv, edges, eps.max(0.0)).count
+    OVERLAP_REL_TOL * (extent.max[0] - extent.min[0]).max(extent.max[1] - extent.min[1])
 }
 
 /// How far (radians) the UV angles around a vertex may be from closing its fan once, for
@@ -691,11 +695,7 @@ pub fn injective_by_boundary(uv: &[[f64; 2]], uv_triangles: &[[u32; 3]]) -> bool
     if !(closes_once && connected) {
         return false;
     }
-    let mut extent = Aabb::EMPTY;
-    for e in &edges {
-        extent = extent.union(Aabb::of(&[uv[e[0] as usize], uv[e[1] as usize]]));
-    }
-    let eps = OVERLAP_REL_TOL * (extent.max[0] - extent.min[0]).max(extent.max[1] - extent.min[1]);
+    let eps = edge_tolerance(uv, &edges);
     edge_pairs(uv, &edges, eps, |p, q| segments_meet(p, q, eps)).count == 0
 }
 

@@ -509,7 +509,7 @@ fn refine_and_score(
     t: &mut Timings,
 ) -> Result<(Option<RefineReport>, Distortion, OverlapReport), Error> {
     let s = Instant::now();
-    let refine = if options.raw {
+    let mut refine = if options.raw {
         None
     } else {
         Some(refine_chart_known(
@@ -523,6 +523,8 @@ fn refine_and_score(
     };
     t.refine += s.elapsed();
     let s = Instant::now();
+    // What the refinement measured on the kept map itself is not measured again.
+    let scored = refine.as_mut().and_then(|r| r.scored.take());
     // Where the refinement left the map as it was, its "before" figures are the final ones.
     let unchanged = refine.as_ref().filter(|r| {
         matches!(
@@ -533,18 +535,15 @@ fn refine_and_score(
                 | RefinePath::NearIsometric
         )
     });
-    // A carried map kept as it is was measured by the refinement itself.
-    if let Some((dist, overlaps)) = refine.as_ref().and_then(|r| r.scored.clone()) {
-        t.metrics += s.elapsed();
-        return Ok((refine, dist, overlaps));
-    }
-    let measured = refine.as_ref().and_then(|r| r.measured.clone());
-    let dist = match (unchanged, measured) {
-        (Some(r), _) => r.before.clone(),
-        (None, Some(d)) => d,
-        (None, None) => distortion(&mesh.positions, &mesh.triangles, uv, &mesh.triangles),
+    let (dist, overlaps) = match (unchanged, scored) {
+        (Some(r), _) => (r.before.clone(), None),
+        (None, Some(scored)) => scored,
+        (None, None) => (
+            distortion(&mesh.positions, &mesh.triangles, uv, &mesh.triangles),
+            None,
+        ),
     };
-    let overlaps = crate::metrics::overlaps(uv, &mesh.triangles);
+    let overlaps = overlaps.unwrap_or_else(|| crate::metrics::overlaps(uv, &mesh.triangles));
     t.metrics += s.elapsed();
     Ok((refine, dist, overlaps))
 }

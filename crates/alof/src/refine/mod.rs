@@ -187,12 +187,10 @@ pub struct RefineReport {
     pub scaffolds: usize,
     /// The decimated copy, for [`RefinePath::RefinedFromCoarse`].
     pub coarse: Option<CoarseReport>,
-    /// The kept map's distortion and overlaps where the refinement measured them on exactly
-    /// that map (a carried map kept as it is), so that the caller need not measure again.
-    pub(crate) scored: Option<(Distortion, crate::metrics::OverlapReport)>,
-    /// The kept map's distortion where the refinement measured it on exactly that map (its
-    /// overlaps not measured), so that the caller need not measure it again.
-    pub(crate) measured: Option<Distortion>,
+    /// The kept map's distortion where the refinement measured it on exactly that map, with
+    /// its overlaps where those were measured too (a carried map kept as it is), so that the
+    /// caller need not measure again.
+    pub(crate) scored: Option<(Distortion, Option<crate::metrics::OverlapReport>)>,
     /// The chart's own Tutte start (normalised) where the refinement failed without
     /// untangling because that start collapses (zero-area triangles), so that the seam
     /// policy, which looks at where it collapses, need not solve it again. The seam policy
@@ -213,7 +211,6 @@ impl RefineReport {
             scaffolds: 0,
             coarse: None,
             scored: None,
-            measured: None,
             tutte_start: None,
         }
     }
@@ -314,7 +311,7 @@ fn refine_into(
         };
         if report.path != RefinePath::PaperKept {
             *uv = candidate;
-            report.measured = Some(after);
+            report.scored = Some((after, None));
         }
         return Ok(());
     }
@@ -333,7 +330,7 @@ fn refine_into(
                 // docs/method.md, "Coarse to fine").
                 report.path = RefinePath::RefinedFromCoarse;
                 report.overlaps_prevented = options.prevent_overlaps;
-                report.scored = Some((carried, overlaps));
+                report.scored = Some((carried, Some(overlaps)));
                 *uv = candidate;
                 return Ok(());
             }
@@ -349,7 +346,7 @@ fn refine_into(
             {
                 report.path = RefinePath::RefinedFromCoarse;
                 *uv = candidate;
-                report.measured = Some(after);
+                report.scored = Some((after, None));
                 return Ok(());
             }
         }
@@ -390,7 +387,7 @@ fn refine_into(
                 Ok(after) if valid(&after) => {
                     report.path = RefinePath::RefinedFromTutte;
                     *uv = candidate;
-                    report.measured = Some(after);
+                    report.scored = Some((after, None));
                     return Ok(());
                 }
                 // A uniform Tutte embedding of a long tube (a limb) or of a nearly closed
@@ -445,7 +442,7 @@ fn refine_into(
     }
     report.path = RefinePath::RefinedFromUntangled;
     *uv = candidate;
-    report.measured = Some(after);
+    report.scored = Some((after, None));
     Ok(())
 }
 
@@ -569,11 +566,11 @@ fn coarse_to_fine(
         let as_is =
             positions.len() >= FROZEN_WEIGHTS_FROM && boundary == progressive::Boundary::Free;
         let overlaps = as_is.then(|| crate::metrics::overlaps(&uv, triangles));
-        let overlapping = match &overlaps {
+        let overlapping = || match &overlaps {
             Some(o) => !overlap_free(o),
-            None => options.prevent_overlaps && !injective(&uv, triangles),
+            None => !injective(&uv, triangles),
         };
-        if options.prevent_overlaps && overlapping {
+        if options.prevent_overlaps && overlapping() {
             return Err(Error::Numerical("the carried map overlaps itself".into()));
         }
         let report = CoarseReport {
