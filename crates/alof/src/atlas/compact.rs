@@ -46,7 +46,7 @@ use crate::cut::graph::{EdgeGraph, NONE};
 use crate::geom::{signed_area_uv, triangle_area_3d};
 use crate::layout::{convex_hull, min_area_rotation, min_square_rotation};
 use crate::mesh::{Topology, TriMesh};
-use crate::metrics::{distortion, overlaps};
+use crate::metrics::{distortion, overlaps_of_chart};
 use crate::pipeline::{Piece, Timings};
 
 use super::merge::part_of;
@@ -647,7 +647,7 @@ fn sub_piece(piece: &Piece, set: &[u32], first: bool) -> Piece {
         &uv,
         &part.mesh.triangles,
     );
-    report.overlaps = overlaps(&uv, &part.mesh.triangles);
+    report.overlaps = overlaps_of_chart(&uv, &part.mesh.triangles);
     Piece {
         vertices: part
             .vertices

@@ -56,8 +56,8 @@ mod tests;
 pub use live::{LiveFigures, LiveMetrics};
 pub use overlap::{
     EdgePair, FAN_ANGLE_TOL, MirroredCharts, OverlapReport, TrianglePair, UvChartLabels,
-    boundary_crossings, injective_by_boundary, mirrored_charts, overlaps, uv_chart_labels,
-    uv_charts, weld_uv_seams,
+    boundary_crossings, injective_by_boundary, mirrored_charts, overlaps, overlaps_of_chart,
+    uv_chart_labels, uv_charts, weld_uv_seams,
 };
 pub use score::{FanTriangles, UvMapScore, fan_triangles, score};
 

@@ -568,10 +568,9 @@ fn edge_tolerance(uv: &[[f64; 2]], edges: &[[u32; 2]]) -> f64 {
     OVERLAP_REL_TOL * (extent.max[0] - extent.min[0]).max(extent.max[1] - extent.min[1])
 }
 
-/// How far (radians) the UV angles around a vertex may be from closing its fan once, for
-/// [`injective_by_boundary`]: 2π at an interior vertex (the angles of a closed fan of
-/// counter-clockwise triangles sum to a multiple of 2π, up to rounding), below 2π at a
-/// boundary vertex.
+/// How far (radians) below 2π the UV angles around a boundary vertex must sum for
+/// [`injective_by_boundary`] (its open fan does not wrap around it). An interior vertex's
+/// closed fan is counted exactly instead (see there).
 pub const FAN_ANGLE_TOL: f64 = 1e-6;
 
 /// Whether the map is proved globally injective from its boundary alone: it is a local
@@ -581,21 +580,57 @@ pub const FAN_ANGLE_TOL: f64 = 1e-6;
 /// A local homeomorphism of a connected chart: every triangle counter-clockwise with an area
 /// above the zero-area tolerance ([`super::ZERO_AREA_REL_TOL`] of the total), every directed
 /// edge used once and every edge by at most two triangles (a consistently oriented manifold),
-/// every vertex on none or two boundary edges (no pinch), one connected piece, and around every
-/// vertex UV angles that close its fan exactly once (2π at an interior vertex, less than 2π at
-/// a boundary one, within [`FAN_ANGLE_TOL`]; more means the fan wraps around its vertex twice).
-/// For such a map the number of triangles over a point off the boundary's image is the sum of
+/// every vertex on none or two boundary edges (no pinch), one connected piece, and every
+/// vertex's fan winding around it once at most. At an interior vertex the closed fan's UV
+/// angles sum to 2π·k, k the number of its corner sectors (each counter-clockwise and below π)
+/// that the ray from the vertex in +u meets: the corners whose edge to the next corner points
+/// down or level and whose edge to the previous one points up, decided by comparing v
+/// coordinates, exactly; k must be 1. At a boundary vertex the open fan's UV angles must sum
+/// below 2π by [`FAN_ANGLE_TOL`]. For such a map the number of triangles over a point off the boundary's image is the sum of
 /// the boundary loops' winding numbers around it (the degree of the map there), so it is at
 /// most one everywhere when the loops are simple and disjoint. Those are tested strictly:
 /// no two boundary edges without a common vertex cross, touch, or come within the tolerance ε
 /// of [`overlaps`] (a loop touching itself at a vertex is not simple; [`boundary_crossings`]
 /// does not count it). Cost O(n): a few passes over the triangles, a counting sort of their
 /// edges with a small sort per vertex, and the boundary's candidate pairs; against the full
-/// test's candidate pairs of all triangles.
+/// test's candidate pairs of all triangles (0.19–0.26 s against 0.77 s at 2.1M triangles).
 pub fn injective_by_boundary(uv: &[[f64; 2]], uv_triangles: &[[u32; 3]]) -> bool {
+    proved_boundary(uv, uv_triangles).is_some()
+}
+
+/// [`overlaps`] of the map of one chart: where [`injective_by_boundary`] proves the map
+/// injective, the report the full test gives such a map (no overlapping pair and no crossing,
+/// every triangle tested, the same boundary edges and ε), without that test; else the full
+/// test's. The proof costs about a third of the full test, on top of it where it fails: for
+/// a chart's final map, which is fold-free.
+pub fn overlaps_of_chart(uv: &[[f64; 2]], uv_triangles: &[[u32; 3]]) -> OverlapReport {
+    let Some(edges) = proved_boundary(uv, uv_triangles) else {
+        return overlaps(uv, uv_triangles);
+    };
+    // Every triangle is above the zero-area tolerance, so all are tested, and ε is over the
+    // extent of all of them, as in `overlaps`.
+    let extent = uv_triangles
+        .par_iter()
+        .map(|t| Aabb::of(&t.map(|i| uv[i as usize])))
+        .reduce(|| Aabb::EMPTY, Aabb::union);
+    OverlapReport {
+        overlapping_pairs: 0,
+        boundary_intersections: 0,
+        boundary_edges: edges.len(),
+        tested_triangles: uv_triangles.len(),
+        tolerance: OVERLAP_REL_TOL
+            * (extent.max[0] - extent.min[0]).max(extent.max[1] - extent.min[1]),
+        examples: Vec::new(),
+        boundary_examples: Vec::new(),
+    }
+}
+
+/// The boundary edges of a map that [`injective_by_boundary`] proves injective, `None` where
+/// it proves nothing.
+fn proved_boundary(uv: &[[f64; 2]], uv_triangles: &[[u32; 3]]) -> Option<Vec<[u32; 2]>> {
     // Corners are numbered 3t + k in a u32.
     if uv_triangles.is_empty() || uv_triangles.len() > (u32::MAX / 3) as usize {
-        return false;
+        return None;
     }
     let corners = |t: &[u32; 3]| -> [[f64; 2]; 3] { t.map(|i| uv[i as usize]) };
     let total: f64 = uv_triangles
@@ -607,7 +642,7 @@ pub fn injective_by_boundary(uv: &[[f64; 2]], uv_triangles: &[[u32; 3]]) -> bool
         .par_iter()
         .all(|t| twice_signed_area_uv(&corners(t)) > tol);
     if !(total.is_finite() && total > 0.0 && counter_clockwise) {
-        return false;
+        return None;
     }
     let n = uv.len();
     // Corners 3t + k (edge t[k] → t[k + 1]) grouped by the edge's smaller end.
@@ -619,39 +654,37 @@ pub fn injective_by_boundary(uv: &[[f64; 2]], uv_triangles: &[[u32; 3]]) -> bool
             }
         }
     });
-    // Per smaller end: its boundary edges, or `None` where an edge is used twice in one
-    // direction or by three triangles or more.
-    let boundary: Option<Vec<Vec<[u32; 2]>>> = (0..n)
+    // Per smaller end (in chunks of vertices, one buffer each): its boundary edges, or `None`
+    // where an edge is used twice in one direction or by three triangles or more.
+    const CHUNK: usize = 4096;
+    let boundary: Option<Vec<Vec<[u32; 2]>>> = (0..n.div_ceil(CHUNK))
         .into_par_iter()
-        .with_min_len(4096)
-        .map(|a| {
-            let mut ends: Vec<(u32, bool)> = by_end[start[a]..start[a + 1]]
-                .iter()
-                .map(|&c| {
+        .map(|c| {
+            let (mut ends, mut out) = (Vec::new(), Vec::new());
+            for a in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                ends.clear();
+                ends.extend(by_end[start[a]..start[a + 1]].iter().map(|&c| {
                     let (t, k) = (c as usize / 3, c as usize % 3);
                     let (p, q) = (uv_triangles[t][k], uv_triangles[t][(k + 1) % 3]);
                     (p.max(q), p == a as u32)
-                })
-                .collect();
-            ends.sort_unstable();
-            let mut out = Vec::new();
-            for group in ends.chunk_by(|x, y| x.0 == y.0) {
-                match group {
-                    [(b, _)] => out.push([a as u32, *b]),
-                    [(_, f), (_, g)] if f != g => {}
-                    _ => return None,
+                }));
+                ends.sort_unstable();
+                for group in ends.chunk_by(|x, y| x.0 == y.0) {
+                    match group {
+                        [(b, _)] => out.push([a as u32, *b]),
+                        [(_, f), (_, g)] if f != g => {}
+                        _ => return None,
+                    }
                 }
             }
             Some(out)
         })
         .collect();
-    let Some(boundary) = boundary else {
-        return false;
-    };
-    let edges: Vec<[u32; 2]> = boundary.into_iter().flatten().collect();
+    drop((start, by_end));
+    let edges: Vec<[u32; 2]> = boundary?.into_iter().flatten().collect();
     if edges.is_empty() {
         // A closed surface has no planar map without overlaps.
-        return false;
+        return None;
     }
     let mut boundary_degree = vec![0u8; n];
     for e in &edges {
@@ -660,43 +693,48 @@ pub fn injective_by_boundary(uv: &[[f64; 2]], uv_triangles: &[[u32; 3]]) -> bool
         }
     }
     if boundary_degree.iter().any(|&d| d != 0 && d != 2) {
-        return false;
+        return None;
     }
-    let angles: Vec<[f64; 3]> = uv_triangles
-        .par_iter()
-        .map(|t| {
-            let q = corners(t);
-            std::array::from_fn(|k| {
-                let (e1, e2) = (sub2(q[(k + 1) % 3], q[k]), sub2(q[(k + 2) % 3], q[k]));
-                cross2(e1, e2).atan2(dot2(e1, e2))
-            })
-        })
-        .collect();
+    // How often each vertex's fan winds around it. Inside: the fan is closed and its sectors
+    // are counter-clockwise and below π, so the angles sum to 2π times the number of sectors
+    // that the ray from the vertex in +u meets, the corners (t, v) whose edge to the next
+    // corner points down or level and whose edge to the previous one points up (v < next
+    // comparisons, exact). On the boundary: the UV angles, which must sum below 2π.
+    let mut crossings = vec![0u32; n];
     let mut fan = vec![0.0f64; n];
     let mut pieces = Dsu::new(n);
-    for (t, a) in uv_triangles.iter().zip(&angles) {
-        for (&v, &x) in t.iter().zip(a) {
-            fan[v as usize] += x;
+    for tri in uv_triangles {
+        let q = corners(tri);
+        for k in 0..3 {
+            let v = tri[k] as usize;
+            let (next, prev) = (q[(k + 1) % 3], q[(k + 2) % 3]);
+            if boundary_degree[v] == 2 {
+                let (e1, e2) = (sub2(next, q[k]), sub2(prev, q[k]));
+                fan[v] += cross2(e1, e2).atan2(dot2(e1, e2));
+            } else if next[1] <= q[k][1] && prev[1] > q[k][1] {
+                crossings[v] += 1;
+            }
         }
-        pieces.union(t[0], t[1]);
-        pieces.union(t[0], t[2]);
+        pieces.union(tri[0], tri[1]);
+        pieces.union(tri[0], tri[2]);
     }
     let full = std::f64::consts::TAU;
     let closes_once = uv_triangles.iter().flatten().all(|&v| {
-        let sum = fan[v as usize];
-        if boundary_degree[v as usize] == 2 {
-            sum < full - FAN_ANGLE_TOL
+        let v = v as usize;
+        if boundary_degree[v] == 2 {
+            fan[v] < full - FAN_ANGLE_TOL
         } else {
-            (sum - full).abs() <= FAN_ANGLE_TOL
+            crossings[v] == 1
         }
     });
     let root = pieces.find(uv_triangles[0][0]);
     let connected = uv_triangles.iter().all(|t| pieces.find(t[0]) == root);
     if !(closes_once && connected) {
-        return false;
+        return None;
     }
     let eps = edge_tolerance(uv, &edges);
-    edge_pairs(uv, &edges, eps, |p, q| segments_meet(p, q, eps)).count == 0
+    let apart = edge_pairs(uv, &edges, eps, |p, q| segments_meet(p, q, eps)).count == 0;
+    apart.then_some(edges)
 }
 
 /// Global overlap check of a UV map (see the module documentation for every definition).
@@ -1248,6 +1286,13 @@ mod tests {
                 proved += 1;
             }
             overlapping += usize::from(!full);
+            // The chart's report is the full test's, proved or not: counts, boundary edges,
+            // triangles tested, ε and examples.
+            assert_eq!(
+                overlaps_of_chart(&uv, &tris),
+                overlaps(&uv, &tris),
+                "turn {turn}, growth {growth}"
+            );
         }
         assert!(
             proved >= 50 && overlapping >= 50,
@@ -1266,6 +1311,16 @@ mod tests {
         }
         let fan: Vec<[u32; 3]> = (0..12).map(|k| [0, 1 + k, 1 + (k + 1) % 12]).collect();
         assert!(!injective_by_boundary(&uv, &fan));
+        // Open, its centre on the boundary: 7 of them (420°) wrap past a full turn, 5 do not.
+        let open =
+            |sectors: u32| -> Vec<[u32; 3]> { (0..sectors).map(|k| [0, 1 + k, 2 + k]).collect() };
+        let mut open_uv = vec![[0.0, 0.0]];
+        for k in 0..8 {
+            let a = f64::from(k) * std::f64::consts::FRAC_PI_3 + 0.1;
+            open_uv.push([a.cos(), a.sin()]);
+        }
+        assert!(!injective_by_boundary(&open_uv, &open(7)));
+        assert!(injective_by_boundary(&open_uv[..7], &open(5)));
         // A flipped triangle; two pieces (one inside the other); a directed edge used twice.
         let (mut uv, tris) = grid(4, 4);
         uv[6] = [3.5, 3.5];

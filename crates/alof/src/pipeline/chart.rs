@@ -543,7 +543,8 @@ fn refine_and_score(
             None,
         ),
     };
-    let overlaps = overlaps.unwrap_or_else(|| crate::metrics::overlaps(uv, &mesh.triangles));
+    let overlaps =
+        overlaps.unwrap_or_else(|| crate::metrics::overlaps_of_chart(uv, &mesh.triangles));
     t.metrics += s.elapsed();
     Ok((refine, dist, overlaps))
 }

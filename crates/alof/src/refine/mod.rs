@@ -561,11 +561,11 @@ fn coarse_to_fine(
                 carried.flipped, carried.zero_area
             )));
         }
-        // Measured in full (not only tested) where the map is kept as it is, so that its
-        // report reuses it.
+        // Measured (not only tested) where the map is kept as it is, so that its report
+        // reuses it.
         let as_is =
             positions.len() >= FROZEN_WEIGHTS_FROM && boundary == progressive::Boundary::Free;
-        let overlaps = as_is.then(|| crate::metrics::overlaps(&uv, triangles));
+        let overlaps = as_is.then(|| crate::metrics::overlaps_of_chart(&uv, triangles));
         let overlapping = || match &overlaps {
             Some(o) => !overlap_free(o),
             None => !injective(&uv, triangles),
@@ -692,8 +692,7 @@ fn smallest_relative_area(uv: &[[f64; 2]], triangles: &[[u32; 3]]) -> f64 {
 /// proved from the boundary alone where the map is a local homeomorphism of one connected
 /// chart ([`crate::metrics::injective_by_boundary`]), else by the full test.
 pub(crate) fn injective(uv: &[[f64; 2]], triangles: &[[u32; 3]]) -> bool {
-    crate::metrics::injective_by_boundary(uv, triangles)
-        || overlap_free(&crate::metrics::overlaps(uv, triangles))
+    overlap_free(&crate::metrics::overlaps_of_chart(uv, triangles))
 }
 
 /// An overlap report with no overlapping pair and no boundary intersection.

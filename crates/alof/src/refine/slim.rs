@@ -277,6 +277,50 @@ struct System {
     eps: f64,
 }
 
+/// Per vertex, its neighbours and itself, increasing: vertex v's at `start[v]..start[v + 1]`
+/// of the list. Built in parallel chunks of vertices, each into one buffer.
+fn vertex_neighbours(n: usize, triangles: &[[u32; 3]]) -> (Vec<usize>, Vec<u32>) {
+    const CHUNK: usize = 4096;
+    let around = crate::mesh::VertexTriangles::of_triangles(n, triangles);
+    let chunks: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|c| {
+            let vertices = c * CHUNK..((c + 1) * CHUNK).min(n);
+            let mut counts = Vec::with_capacity(vertices.len());
+            let mut list = Vec::with_capacity(8 * vertices.len());
+            for v in vertices {
+                let first = list.len();
+                list.push(v as u32);
+                for &t in around.of(v) {
+                    list.extend(triangles[t as usize]);
+                }
+                list[first..].sort_unstable();
+                // Each neighbour once (sorted, so repeats are adjacent).
+                let mut kept = first + 1;
+                for i in first + 1..list.len() {
+                    if list[i] != list[kept - 1] {
+                        list[kept] = list[i];
+                        kept += 1;
+                    }
+                }
+                list.truncate(kept);
+                counts.push((kept - first) as u32);
+            }
+            (counts, list)
+        })
+        .collect();
+    let mut start = Vec::with_capacity(n + 1);
+    start.push(0);
+    let mut near = Vec::with_capacity(chunks.iter().map(|c| c.1.len()).sum());
+    for (counts, list) in chunks {
+        for c in counts {
+            start.push(start[start.len() - 1] + c as usize);
+        }
+        near.extend_from_slice(&list);
+    }
+    (start, near)
+}
+
 fn dofs(t: [u32; 3], n: usize) -> [u32; 6] {
     let n = n as u32;
     [t[0], t[1], t[2], n + t[0], n + t[1], n + t[2]]
@@ -289,23 +333,8 @@ impl System {
     }
 
     fn new(n: usize, triangles: &[[u32; 3]], isotropic: bool) -> System {
-        // Vertex adjacency (with self), sorted: per vertex, the corners of its triangles.
-        let around = crate::mesh::VertexTriangles::of_triangles(n, triangles);
-        let neighbours: Vec<Vec<u32>> = (0..n)
-            .into_par_iter()
-            .map(|v| {
-                let mut near: Vec<u32> = around
-                    .of(v)
-                    .iter()
-                    .flat_map(|&t| triangles[t as usize])
-                    .collect();
-                near.push(v as u32);
-                near.sort_unstable();
-                near.dedup();
-                near
-            })
-            .collect();
-        let adj = |i: usize| neighbours[i].iter().copied();
+        let (near_start, near) = vertex_neighbours(n, triangles);
+        let adj = |i: usize| near[near_start[i]..near_start[i + 1]].iter().copied();
         // Lower-triangle CSC over [u; v] (or over the vertices alone).
         let mut col_ptr = vec![0u32];
         let mut rows = Vec::new();
