@@ -240,8 +240,9 @@ pub struct ChartReport {
     pub refine: Option<RefineReport>,
     /// Distortion of the chart's final map.
     pub distortion: Distortion,
-    /// Overlap check of the chart's final map ([`crate::metrics::overlaps`], the check of
-    /// `alof metrics`): overlapping triangle pairs and crossing boundary edges within the chart.
+    /// Overlap check of the chart's final map (the report of [`crate::metrics::overlaps`], the
+    /// check of `alof metrics`, by [`crate::metrics::overlaps_of_chart`]): overlapping
+    /// triangle pairs and crossing boundary edges within the chart.
     pub overlaps: OverlapReport,
 }
 

@@ -57,10 +57,11 @@ pub const FROZEN_WEIGHTS_FROM: usize = 250_000;
 
 /// From [`FROZEN_WEIGHTS_FROM`] vertices, the refinement from the paper's fold-free map stops
 /// once a step lowers the energy by less than this fraction of its excess over an isometry
-/// (below, 1%): there every lagged step costs two triangular solves with the whole factor,
-/// and the steps after the third gained less than 0.03% of L² on a 1M-vertex scan
-/// (docs/method.md, "The refinement's parameters").
-pub const FROZEN_EXCESS_TOLERANCE: f64 = 0.1;
+/// (below, 1%): there every lagged step costs two triangular solves with the whole factor
+/// (about 0.5 s at 1M vertices), and on a 1M-vertex scan the steps after the second gained
+/// 0.013% of L² and the steps after the third 0.02% more (docs/method.md, "The refinement's
+/// parameters").
+pub const FROZEN_EXCESS_TOLERANCE: f64 = 0.25;
 
 /// The isotropic opening ends once a step gains less than this fraction of the energy.
 pub const ISOTROPIC_OPENING_UNTIL: f64 = 0.03;
@@ -773,7 +774,7 @@ fn minimize_and_score(
         // what is left to gain; stop once a step gains less than 1% of it. From our own far
         // starts this stop comes too early, so it is not used there. Measurements in
         // docs/method.md, "The fold-free refinement".
-        // A chart of frozen weights stops at 10% of the excess (`FROZEN_EXCESS_TOLERANCE`).
+        // A chart of frozen weights stops at 25% of the excess (`FROZEN_EXCESS_TOLERANCE`).
         excess_tolerance: match (near, frozen) {
             (false, _) => 0.0,
             (true, false) => 1e-2,
