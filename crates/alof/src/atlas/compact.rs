@@ -111,6 +111,13 @@ impl Measure {
     /// shorter of its longer side and the side of the hull's smallest bounding square, grown
     /// by `pad`. Fewer than 3 distinct or only collinear points: a segment's box.
     fn of_points(points: &[[f64; 2]], pad: f64) -> Measure {
+        Measure::of_points_above(points, pad, f64::NEG_INFINITY)
+    }
+
+    /// [`Measure::of_points`] where only a side above `matters` counts: a box whose padded
+    /// rectangle's longer side is at most `matters` keeps that side (an upper bound of the
+    /// square's, and as irrelevant), without the smallest square's search.
+    fn of_points_above(points: &[[f64; 2]], pad: f64, matters: f64) -> Measure {
         let hull = convex_hull(points);
         if hull.len() < 3 {
             let len = match (hull.first(), hull.last()) {
@@ -139,9 +146,16 @@ impl Measure {
             [hi[0] - lo[0], hi[1] - lo[1]]
         };
         let [w, h] = sides(min_area_rotation(&centred));
+        let area = (w + pad) * (h + pad);
+        if w.max(h) + pad <= matters {
+            return Measure {
+                area,
+                side: w.max(h) + pad,
+            };
+        }
         let [ws, hs] = sides(min_square_rotation(&centred));
         Measure {
-            area: (w + pad) * (h + pad),
+            area,
             side: w.max(h).min(ws.max(hs)) + pad,
         }
     }
@@ -230,10 +244,19 @@ impl<'a> Shape<'a> {
     }
 }
 
-/// Whether triangle `t` (NONE: the missing side of a border edge) is in the set whose
-/// indices `local` holds (u32::MAX outside).
-fn in_set(local: &[u32], t: u32) -> bool {
-    t != NONE && local[t as usize] != u32::MAX
+/// Per triangle of a set (by its index i in the set), its edge neighbours as indices into the
+/// set (NONE outside it, or across a border edge) with the shared edge's 3D length, in the
+/// order of [`Shape::neighbour`]. `local[t]` is t's index in `set` (u32::MAX outside). Built
+/// once per set for the cuts tried on it, which then read no chart-wide array.
+fn set_adjacency(shape: &Shape, set: &[u32], local: &[u32]) -> Vec<[(u32, f64); 3]> {
+    set.iter()
+        .map(|&t| {
+            shape.neighbour[t as usize].map(|(u, len)| {
+                let inside = u != NONE && local[u as usize] != u32::MAX;
+                (if inside { local[u as usize] } else { NONE }, len)
+            })
+        })
+        .collect()
 }
 
 /// A cut of a set of triangles: its pieces and score.
@@ -242,18 +265,17 @@ struct Cut {
     score: f64,
 }
 
-/// Seam smoothing of the split `side` of `set` (`local`: as in [`cut_at`]), in place (a
-/// synchronous update would swap the two sides of an alternating fan back and forth):
+/// Seam smoothing of the split `side` of a set (`adjacency`: its [`set_adjacency`]), in place
+/// (a synchronous update would swap the two sides of an alternating fan back and forth):
 /// [`SEAM_SMOOTHING_ROUNDS`] sweeps move a triangle across where its edges to the other side
 /// are longer than those to its own, which shortens the seam.
-fn smooth(shape: &Shape, set: &[u32], local: &[u32], side: &mut [bool]) {
-    let inside = |t: u32| in_set(local, t);
+fn smooth(adjacency: &[[(u32, f64); 3]], side: &mut [bool]) {
     for _ in 0..SEAM_SMOOTHING_ROUNDS {
-        for (i, &t) in set.iter().enumerate() {
+        for i in 0..adjacency.len() {
             let (mut own, mut other) = (0.0, 0.0);
-            for &(u, len) in &shape.neighbour[t as usize] {
-                if inside(u) {
-                    if side[local[u as usize] as usize] == side[i] {
+            for &(j, len) in &adjacency[i] {
+                if j != NONE {
+                    if side[j as usize] == side[i] {
                         own += len;
                     } else {
                         other += len;
@@ -269,18 +291,20 @@ fn smooth(shape: &Shape, set: &[u32], local: &[u32], side: &mut [bool]) {
 
 /// The pieces of `set` cut by the line centroid · d = `threshold` (`centroid[i]`: that of
 /// `set[i]`; module doc), with the seam's 3D length and the pieces' Σ box areas and longest
-/// side; `None` where one piece is left. `local[t]` is t's index in `set` (u32::MAX outside).
+/// side; `None` where one piece is left. `adjacency`: the set's [`set_adjacency`]. A piece's
+/// side is exact only above `side_matters` (the longest side of the rest of the atlas: below
+/// it no piece's side changes the atlas cost; [`Measure::of_points_above`]).
 fn cut_at(
     shape: &Shape,
     set: &[u32],
-    local: &[u32],
+    adjacency: &[[(u32, f64); 3]],
     centroid: &[f64],
     threshold: f64,
+    side_matters: f64,
 ) -> Option<(Vec<Vec<u32>>, f64, Measure)> {
     let n = set.len();
     let mut side: Vec<bool> = centroid.iter().map(|&c| c >= threshold).collect();
-    let inside = |t: u32| in_set(local, t);
-    smooth(shape, set, local, &mut side);
+    smooth(adjacency, &mut side);
     // Edge-connected components of each side.
     let mut comp = vec![u32::MAX; n];
     let mut sizes: Vec<(usize, f64)> = Vec::new();
@@ -299,9 +323,9 @@ fn cut_at(
             count += 1;
             list.push(i as u32);
             area += shape.area[set[i] as usize];
-            for &(u, _) in &shape.neighbour[set[i] as usize] {
-                if inside(u) {
-                    let j = local[u as usize] as usize;
+            for &(j, _) in &adjacency[i] {
+                if j != NONE {
+                    let j = j as usize;
                     if comp[j] == u32::MAX && side[j] == side[i] {
                         comp[j] = c;
                         stack.push(j);
@@ -341,9 +365,9 @@ fn cut_at(
         }
         let mut border: Vec<(u32, f64)> = Vec::new();
         for &i in &members[c as usize] {
-            for &(u, len) in &shape.neighbour[set[i as usize] as usize] {
-                if inside(u) {
-                    let o = find(&mut root, comp[local[u as usize] as usize]);
+            for &(j, len) in &adjacency[i as usize] {
+                if j != NONE {
+                    let o = find(&mut root, comp[j as usize]);
                     if o != c {
                         border.push((o, len));
                     }
@@ -387,12 +411,12 @@ fn cut_at(
     let mut seam = 0.0;
     for (i, &t) in set.iter().enumerate() {
         let mut border = false;
-        for &(u, len) in &shape.neighbour[t as usize] {
-            if !inside(u) {
+        for &(j, len) in &adjacency[i] {
+            if j == NONE {
                 border = true;
-            } else if piece_of[local[u as usize] as usize] != piece_of[i] {
+            } else if piece_of[j as usize] != piece_of[i] {
                 border = true;
-                if u > t {
+                if set[j as usize] > t {
                     seam += len;
                 }
             }
@@ -404,7 +428,7 @@ fn cut_at(
     }
     let mut after = Measure::default();
     for points in &border_points {
-        let m = Measure::of_points(points, shape.pad);
+        let m = Measure::of_points_above(points, shape.pad, side_matters);
         after.area += m.area;
         after.side = after.side.max(m.side);
     }
@@ -431,6 +455,7 @@ fn best_cut(
     if (before - floor) / before < MIN_GAIN {
         return None;
     }
+    let adjacency = set_adjacency(shape, set, local);
     let mut cuts: Vec<Cut> = (0..DIRECTIONS)
         .into_par_iter()
         .flat_map_iter(|k| {
@@ -465,7 +490,8 @@ fn best_cut(
             thresholds
                 .into_iter()
                 .filter_map(|th| {
-                    let (pieces, seam, after) = cut_at(shape, set, local, &centroid, th)?;
+                    let (pieces, seam, after) =
+                        cut_at(shape, set, &adjacency, &centroid, th, context.side)?;
                     let cost = atlas_cost(context.boxes + after.area, context.side.max(after.side));
                     let gain = (before - cost) / before;
                     let score = gain - context.seam_weight * seam / context.scale;
@@ -924,7 +950,7 @@ mod tests {
         let uv: Vec<[f64; 2]> = mesh.positions.iter().map(|p| [p[0], p[1]]).collect();
         let shape = Shape::new(&mesh, &uv, 0.0, None);
         let set: Vec<u32> = (0..n as u32).collect();
-        let local: Vec<u32> = set.clone();
+        let adjacency = set_adjacency(&shape, &set, &set);
         // Sides by a made-up projection: the first 20 slivers on one side and the last 20 on
         // the other, but for a comb of alternating teeth over slivers 15..25. Each tooth has
         // both long edges on the other side, so the smoothing moves it: one seam edge is left.
@@ -936,7 +962,7 @@ mod tests {
             })
             .collect();
         let mut side: Vec<bool> = centroid.iter().map(|&c| c >= 0.0).collect();
-        smooth(&shape, &set, &local, &mut side);
+        smooth(&adjacency, &mut side);
         let changes = side.windows(2).filter(|w| w[0] != w[1]).count();
         assert_eq!(changes, 1, "sides {side:?}");
         let at = side.iter().position(|&s| s).unwrap();
@@ -944,7 +970,8 @@ mod tests {
             (15..=25).contains(&at),
             "the seam moved out of the comb: {side:?}"
         );
-        let (pieces, seam, _) = cut_at(&shape, &set, &local, &centroid, 0.0).unwrap();
+        let (pieces, seam, _) =
+            cut_at(&shape, &set, &adjacency, &centroid, 0.0, f64::NEG_INFINITY).unwrap();
         assert_eq!(pieces.len(), 2);
         assert!((seam - 10.0).abs() < 1e-9, "seam {seam}");
     }
