@@ -698,8 +698,9 @@ fn proved_boundary(uv: &[[f64; 2]], uv_triangles: &[[u32; 3]]) -> Option<Vec<[u3
     // How often each vertex's fan winds around it. Inside: the fan is closed and its sectors
     // are counter-clockwise and below π, so the angles sum to 2π times the number of sectors
     // that the ray from the vertex in +u meets, the corners (t, v) whose edge to the next
-    // corner points down or level and whose edge to the previous one points up (v < next
-    // comparisons, exact). On the boundary: the UV angles, which must sum below 2π.
+    // corner points down or level and whose edge to the previous one points up (next.v ≤ v.v
+    // < prev.v, comparisons of coordinates, exact). On the boundary: the UV angles, which must
+    // sum below 2π.
     let mut crossings = vec![0u32; n];
     let mut fan = vec![0.0f64; n];
     let mut pieces = Dsu::new(n);
