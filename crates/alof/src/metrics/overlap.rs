@@ -565,6 +565,11 @@ fn edge_tolerance(uv: &[[f64; 2]], edges: &[[u32; 2]]) -> f64 {
     for e in edges {
         extent = extent.union(Aabb::of(&[uv[e[0] as usize], uv[e[1] as usize]]));
     }
+    tolerance_of(&extent)
+}
+
+/// ε of [`overlaps`] for a map of this extent: [`OVERLAP_REL_TOL`] × its larger side.
+fn tolerance_of(extent: &Aabb) -> f64 {
     OVERLAP_REL_TOL * (extent.max[0] - extent.min[0]).max(extent.max[1] - extent.min[1])
 }
 
@@ -586,9 +591,9 @@ pub const FAN_ANGLE_TOL: f64 = 1e-6;
 /// that the ray from the vertex in +u meets: the corners whose edge to the next corner points
 /// down or level and whose edge to the previous one points up, decided by comparing v
 /// coordinates, exactly; k must be 1. At a boundary vertex the open fan's UV angles must sum
-/// below 2π by [`FAN_ANGLE_TOL`]. For such a map the number of triangles over a point off the boundary's image is the sum of
-/// the boundary loops' winding numbers around it (the degree of the map there), so it is at
-/// most one everywhere when the loops are simple and disjoint. Those are tested strictly:
+/// below 2π by [`FAN_ANGLE_TOL`]. For such a map the number of triangles over a point off the
+/// boundary's image is the sum of the boundary loops' winding numbers around it (the degree of
+/// the map there), so it is at most one everywhere when the loops are simple and disjoint. Those are tested strictly:
 /// no two boundary edges without a common vertex cross, touch, or come within the tolerance ε
 /// of [`overlaps`] (a loop touching itself at a vertex is not simple; [`boundary_crossings`]
 /// does not count it). Cost O(n): a few passes over the triangles, a counting sort of their
@@ -618,8 +623,7 @@ pub fn overlaps_of_chart(uv: &[[f64; 2]], uv_triangles: &[[u32; 3]]) -> OverlapR
         boundary_intersections: 0,
         boundary_edges: edges.len(),
         tested_triangles: uv_triangles.len(),
-        tolerance: OVERLAP_REL_TOL
-            * (extent.max[0] - extent.min[0]).max(extent.max[1] - extent.min[1]),
+        tolerance: tolerance_of(&extent),
         examples: Vec::new(),
         boundary_examples: Vec::new(),
     }
@@ -773,7 +777,7 @@ pub fn overlaps(uv: &[[f64; 2]], uv_triangles: &[[u32; 3]]) -> OverlapReport {
     let eps = if active.is_empty() {
         0.0
     } else {
-        OVERLAP_REL_TOL * (extent.max[0] - extent.min[0]).max(extent.max[1] - extent.min[1])
+        tolerance_of(&extent)
     };
 
     // Triangle pairs.

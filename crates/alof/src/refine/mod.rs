@@ -562,18 +562,16 @@ fn coarse_to_fine(
                 carried.flipped, carried.zero_area
             )));
         }
-        // Measured (not only tested) where the map is kept as it is, so that its report
-        // reuses it.
+        // Checked where overlaps are prevented; measured too where the map is kept as it is,
+        // so that its report reuses it.
         let as_is =
             positions.len() >= FROZEN_WEIGHTS_FROM && boundary == progressive::Boundary::Free;
-        let overlaps = as_is.then(|| crate::metrics::overlaps_of_chart(&uv, triangles));
-        let overlapping = || match &overlaps {
-            Some(o) => !overlap_free(o),
-            None => !injective(&uv, triangles),
-        };
-        if options.prevent_overlaps && overlapping() {
+        let overlaps = (as_is || options.prevent_overlaps)
+            .then(|| crate::metrics::overlaps_of_chart(&uv, triangles));
+        if options.prevent_overlaps && overlaps.as_ref().is_some_and(|o| !overlap_free(o)) {
             return Err(Error::Numerical("the carried map overlaps itself".into()));
         }
+        let overlaps = overlaps.filter(|_| as_is);
         let report = CoarseReport {
             vertices: kept.len(),
             iterations: coarse_report.iterations,

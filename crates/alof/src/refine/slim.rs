@@ -288,23 +288,17 @@ fn vertex_neighbours(n: usize, triangles: &[[u32; 3]]) -> (Vec<usize>, Vec<u32>)
             let vertices = c * CHUNK..((c + 1) * CHUNK).min(n);
             let mut counts = Vec::with_capacity(vertices.len());
             let mut list = Vec::with_capacity(8 * vertices.len());
+            let mut near = Vec::new();
             for v in vertices {
-                let first = list.len();
-                list.push(v as u32);
+                near.clear();
+                near.push(v as u32);
                 for &t in around.of(v) {
-                    list.extend(triangles[t as usize]);
+                    near.extend(triangles[t as usize]);
                 }
-                list[first..].sort_unstable();
-                // Each neighbour once (sorted, so repeats are adjacent).
-                let mut kept = first + 1;
-                for i in first + 1..list.len() {
-                    if list[i] != list[kept - 1] {
-                        list[kept] = list[i];
-                        kept += 1;
-                    }
-                }
-                list.truncate(kept);
-                counts.push((kept - first) as u32);
+                near.sort_unstable();
+                near.dedup();
+                list.extend_from_slice(&near);
+                counts.push(near.len() as u32);
             }
             (counts, list)
         })
