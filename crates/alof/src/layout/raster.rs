@@ -7,10 +7,12 @@
 //! [i, i + 1] × [j, j + 1]; the output UVs are texel coordinates / resolution, in [0, 1]².
 //!
 //! - [`pack_texels`] rasterizes each chart conservatively (every texel a triangle meets),
-//!   tries it in 4 or 8 orientations and drops it into the free place of the grid (holes
-//!   included) with the lowest top and the fewest empty texels trapped under it, its raw
-//!   footprint kept off the padded footprints of the charts already placed; without a fixed
-//!   density, it searches the largest one at which everything fits.
+//!   tries it in 4 or 8 orientations (up to 20 for some rules) and drops it into the free
+//!   place of the grid (holes included) with the lowest top and the fewest empty texels
+//!   trapped under it, its raw footprint kept off the padded footprints of the charts already
+//!   placed; where one greedy rule (chart order, score weight, orientations) does not place
+//!   every chart, up to three others are tried; without a fixed density, it searches the
+//!   largest one at which everything fits.
 //! - [`check_texel_padding`] checks a packed atlas independently of the packer.
 
 use super::pack::{convex_hull, min_area_rotation, min_square_rotation};
@@ -96,7 +98,8 @@ pub struct TexelPacking {
     pub utilization: f64,
     /// Angle each chart was turned by, radians in (−π, π] (0 for charts without points).
     pub rotations: Vec<f64>,
-    /// Densities tried (each a full packing attempt): at most 1 + 40 (descent) + 6
+    /// Densities tried (each a packing attempt by one rule or, up to 128 charts and beyond
+    /// the first density that fits, up to four in turn): at most 1 + 40 (descent) + 6
     /// (bisection) = 47 with an automatic density, 1 with a fixed one.
     pub tries: u32,
 }
@@ -569,6 +572,9 @@ fn turn_point(p: [f64; 2], size: [u32; 2], k: u8) -> [f64; 2] {
 /// units), and their bounding box.
 struct Prepared {
     turned: Vec<[f64; 2]>,
+    /// One of the [`EXTRA_ANGLES`] orientations, tried only by the rules that ask for them
+    /// ([`Rule::every_angle`]).
+    extra: bool,
     lo: [f64; 2],
     size: [f64; 2],
     angle: f64,
@@ -579,12 +585,17 @@ struct Prepared {
 /// A square orientation is kept beside the minimum-area rectangle's only where it shrinks the
 /// chart's longer side by more than this fraction.
 const SQUARE_GAIN: f64 = 1e-3;
+/// Orientations between the minimum-area rectangle's quarter turns that [`Rule::every_angle`]
+/// adds: the rectangle's orientation turned by k · π / 8, k = 1, 2, 3 (with the quarter
+/// turns, every 22.5°).
+const EXTRA_ANGLES: usize = 3;
 
 impl Prepared {
     /// The chart's orientations tried by the packer: turned about its centroid to its
     /// minimum-area rectangle (first), and, where that shrinks its longer side by more than
     /// [`SQUARE_GAIN`], to its smallest bounding square ([`min_square_rotation`]), which an
-    /// elongated chart reaches near the diagonal.
+    /// elongated chart reaches near the diagonal; then the [`EXTRA_ANGLES`] orientations
+    /// between the rectangle's quarter turns (flagged `extra`).
     fn variants(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> Vec<Self> {
         let hull = convex_hull(points);
         let n = points.len().max(1) as f64;
@@ -595,13 +606,22 @@ impl Prepared {
             return vec![Prepared::turned(points, triangles, g, (1.0, 0.0))];
         }
         let centred: Vec<[f64; 2]> = hull.iter().map(|p| [p[0] - g[0], p[1] - g[1]]).collect();
-        let base = Prepared::turned(points, triangles, g, min_area_rotation(&centred));
+        let (c, s) = min_area_rotation(&centred);
+        let base = Prepared::turned(points, triangles, g, (c, s));
         let square = Prepared::turned(points, triangles, g, min_square_rotation(&centred));
-        if square.longer_side() < base.longer_side() * (1.0 - SQUARE_GAIN) {
+        let mut variants = if square.longer_side() < base.longer_side() * (1.0 - SQUARE_GAIN) {
             vec![base, square]
         } else {
             vec![base]
+        };
+        let angle = s.atan2(c);
+        for k in 1..=EXTRA_ANGLES {
+            let a = angle + FRAC_PI_2 * k as f64 / (EXTRA_ANGLES + 1) as f64;
+            let mut extra = Prepared::turned(points, triangles, g, (a.cos(), a.sin()));
+            extra.extra = true;
+            variants.push(extra);
         }
+        variants
     }
 
     /// The longer side of the chart's bounding box in this orientation (surface units).
@@ -633,6 +653,7 @@ impl Prepared {
             .sum();
         Prepared {
             turned,
+            extra: false,
             lo,
             size: [hi[0] - lo[0], hi[1] - lo[1]],
             angle: s.atan2(c),
@@ -776,14 +797,8 @@ impl Atlas {
     /// Below y₀ a first run finds no such stretch of empty rows to lie in; at y₁ every run is
     /// above everything.
     fn fit_range(&self, fp: &Footprint, x: u32) -> [u32; 2] {
-        self.fit_range_sampled(fp, x, 1)
-    }
-
-    /// [`Atlas::fit_range`] over every `stride`-th column of `fp` only: its y₀ is a lower
-    /// bound of the lowest free y.
-    fn fit_range_sampled(&self, fp: &Footprint, x: u32, stride: u32) -> [u32; 2] {
         let (mut y, mut above) = (0u32, 0u32);
-        for c in (0..fp.width).step_by(stride as usize) {
+        for c in 0..fp.width {
             if let Some(run) = fp.column(c).first() {
                 let xc = (x + c) as usize;
                 let floor = self.floors[xc][gap_level(run[1] - run[0] + 1)];
@@ -792,6 +807,15 @@ impl Atlas {
             }
         }
         [y, above.max(y)]
+    }
+
+    /// The y₀ of [`Atlas::fit_range`] over some columns of a footprint only, `samples` their
+    /// (column, bottom of its first run, [`gap_level`] of that run's length): a lower bound
+    /// of the lowest free y.
+    fn fit_bound(&self, samples: &[(u32, u32, usize)], x: u32) -> u32 {
+        samples.iter().fold(0, |y, &(c, a, level)| {
+            y.max(self.floors[(x + c) as usize][level].saturating_sub(a))
+        })
     }
 
     /// The lowest y ≤ `max_y` at which `fp`, its left column at x, meets no occupied texel,
@@ -833,17 +857,29 @@ impl Atlas {
     /// The empty texels that `fp` placed at (x, y) would trap: in each of its columns, those
     /// between the bottom of its first run and the highest occupied texel below it (or the
     /// atlas's bottom row).
+    #[cfg(test)]
     fn trapped(&self, fp: &Footprint, x: u32, y: u32) -> u64 {
-        (0..fp.width)
-            .filter_map(|c| {
-                let a = fp.column(c).first()?[0] + y;
-                let below = match a {
-                    0 => 0,
-                    _ => self.highest(x + c, 0, a - 1).map_or(0, |h| h + 1),
-                };
-                Some((a - below) as u64)
-            })
-            .sum()
+        self.trapped_within(fp, x, y, u64::MAX).expect("no limit")
+    }
+
+    /// [`Atlas::trapped`], or `None` as soon as it exceeds `limit`.
+    fn trapped_within(&self, fp: &Footprint, x: u32, y: u32, limit: u64) -> Option<u64> {
+        let mut sum = 0u64;
+        for c in 0..fp.width {
+            let Some(run) = fp.column(c).first() else {
+                continue;
+            };
+            let a = run[0] + y;
+            let below = match a {
+                0 => 0,
+                _ => self.highest(x + c, 0, a - 1).map_or(0, |h| h + 1),
+            };
+            sum += (a - below) as u64;
+            if sum > limit {
+                return None;
+            }
+        }
+        Some(sum)
     }
 
     /// Occupies the footprint `fp` placed at (x, y), dilated by `padding` (Chebyshev: each
@@ -935,12 +971,67 @@ struct Attempt {
 /// Candidate columns per task of [`best_place`].
 const PLACE_CHUNK: usize = 16;
 
-/// Weight of the trapped texels ([`Atlas::trapped`]) in a placement's score, per row of the
-/// chart's width: score = top + w · trapped / width, in rows. Measured on the charts
-/// `alof atlas` makes of 13 shared meshes (1024 texels, padding 2, 6 bisections): w = 0 (the
-/// lowest top alone) gave a mean utilization of 0.667; w = 0.5, 1, 1.5, 2, 3 gave 0.677,
-/// 0.681, 0.682, 0.681, 0.672.
-const TRAPPED_WEIGHT: f64 = 1.5;
+/// The order in which a [`Rule`] places the charts (decreasing, ties by index).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum ChartOrder {
+    /// By chart area.
+    Area,
+    /// By the area of the minimum-area rectangle.
+    BoxArea,
+    /// By the shorter side of the minimum-area rectangle.
+    ShorterSide,
+}
+
+/// One greedy packing: the charts in `order`, each at the place of lowest score
+/// top + `trapped_weight` · trapped / width ([`best_place`]), in the base orientations and,
+/// with `every_angle`, the [`EXTRA_ANGLES`] ones too.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Rule {
+    order: ChartOrder,
+    trapped_weight: f64,
+    every_angle: bool,
+}
+
+/// The packing rules tried at each density, in turn, until one packs every chart (the
+/// first alone in the descent of [`largest_density`], all in its bisection; only the first
+/// beyond [`RULE_CHARTS`] charts). Greedy packing is sensitive to order and score: on the
+/// charts `alof atlas` makes of the 15 shared meshes (repacked alone, 1024 texels, padding
+/// 2), 36 rules (6 orders × weights 0.75, 1.5, 3 × with or without every 22.5°) each gave
+/// a mean utilization of 0.673–0.746, the first rule below (the one used alone before)
+/// 0.745, and the best of the 36 per mesh 0.760; the best of these four (chosen greedily
+/// from the 36) 0.757. Tried in turn at every density of the bisection, they reach 0.758,
+/// with 2–4 times the packing time.
+///
+/// The first rule's trapped weight, 1.5, was measured on 13 of those meshes against the
+/// lowest top alone (w = 0: mean utilization 0.667; w = 0.5, 1, 1.5, 2, 3: 0.677, 0.681,
+/// 0.682, 0.681, 0.672).
+const RULES: [Rule; 4] = [
+    Rule {
+        order: ChartOrder::Area,
+        trapped_weight: 1.5,
+        every_angle: false,
+    },
+    Rule {
+        order: ChartOrder::BoxArea,
+        trapped_weight: 3.0,
+        every_angle: true,
+    },
+    Rule {
+        order: ChartOrder::ShorterSide,
+        trapped_weight: 1.5,
+        every_angle: false,
+    },
+    Rule {
+        order: ChartOrder::ShorterSide,
+        trapped_weight: 3.0,
+        every_angle: true,
+    },
+];
+
+/// Beyond this many charts only the first of [`RULES`] is tried: each rule costs a packing
+/// attempt at every density it fails at, and many small charts fill the gaps whatever the
+/// order (`motorBike.obj.gz`, 206 charts: 0.710 by the first rule, 0.717 by the best of 36).
+const RULE_CHARTS: usize = 128;
 
 /// Candidates per parallel block of [`best_place`]: the blocks are visited in the order of
 /// their lower bounds, and the search stops at the first block whose bound exceeds the best
@@ -949,41 +1040,59 @@ const PLACE_BLOCK: usize = 256;
 
 /// Columns of a footprint (at most) over which [`best_place`] bounds a candidate's lowest
 /// free y from below before it sorts the candidates.
-const BOUND_COLUMNS: u32 = 16;
+const BOUND_COLUMNS: u32 = 64;
 
 /// The best place of a chart, `fps` its footprints (4 quarter turns per orientation, in the
 /// order of [`Prepared::variants`]; `None` for an orientation too large for the grid):
 /// (score, k, x, y), k the footprint's index, over every footprint and every column x at its
 /// lowest free y ([`Atlas::lowest_fit`]), with the lowest score
-/// top + [`TRAPPED_WEIGHT`] · trapped / width (rows; trapped: the empty texels left under
+/// top + `trapped_weight` · trapped / width (rows; trapped: the empty texels left under
 /// the chart, [`Atlas::trapped`]), then the smallest k (the first orientation, the fewest
 /// turns), then the smallest x; `None` where it fits nowhere.
 ///
 /// Branch and bound: every candidate's score is at least y₀ + height, y₀ bounded from below
-/// over at most [`BOUND_COLUMNS`] of its columns ([`Atlas::fit_range_sampled`]) and then
+/// over at most [`BOUND_COLUMNS`] of its columns ([`Atlas::fit_bound`]) and then
 /// over all ([`Atlas::fit_range`]); the candidates are visited by increasing bound, in parallel
 /// blocks sharing the best score found so far, and one is skipped only where its bound
 /// exceeds that score (ties are kept), so the minimum, and the layout, do not depend on the
 /// threads.
-fn best_place(atlas: &Atlas, fps: &[Option<Footprint>]) -> Option<(u32, u8, u32, u32)> {
+fn best_place(
+    atlas: &Atlas,
+    fps: &[Option<&Footprint>],
+    trapped_weight: f64,
+) -> Option<(u32, u8, u32, u32)> {
     use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
     let (width, height) = (atlas.width, atlas.height);
     let pairs: Vec<(u8, u32)> = fps
         .iter()
         .enumerate()
-        .filter_map(|(k, fp)| fp.as_ref().map(|fp| (k, fp)))
+        .filter_map(|(k, fp)| fp.map(|fp| (k, fp)))
         .filter(|(_, fp)| fp.width <= width && fp.height <= height)
         .flat_map(|(k, fp)| (0..=width - fp.width).map(move |x| (k as u8, x)))
         .collect();
-    let footprint = |k: u8| fps[k as usize].as_ref().expect("a candidate's footprint");
+    let footprint = |k: u8| fps[k as usize].expect("a candidate's footprint");
+    // Per footprint, at most BOUND_COLUMNS of its columns for the first bound.
+    let samples: Vec<Vec<(u32, u32, usize)>> = fps
+        .iter()
+        .map(|fp| {
+            let Some(fp) = fp else { return Vec::new() };
+            let stride = fp.width.div_ceil(BOUND_COLUMNS).max(1);
+            (0..fp.width)
+                .step_by(stride as usize)
+                .filter_map(|c| {
+                    let run = fp.column(c).first()?;
+                    Some((c, run[0], gap_level(run[1] - run[0] + 1)))
+                })
+                .collect()
+        })
+        .collect();
     // (lower bound, k, x), by increasing bound.
     let mut candidates: Vec<(u32, u8, u32)> = pairs
         .par_iter()
         .with_min_len(PLACE_CHUNK)
         .filter_map(|&(k, x)| {
             let fp = footprint(k);
-            let stride = fp.width.div_ceil(BOUND_COLUMNS);
-            let y0 = atlas.fit_range_sampled(fp, x, stride)[0];
+            let y0 = atlas.fit_bound(&samples[k as usize], x);
             (y0 <= height - fp.height).then_some((y0 + fp.height, k, x))
         })
         .collect();
@@ -1009,9 +1118,16 @@ fn best_place(atlas: &Atlas, fps: &[Option<Footprint>]) -> Option<(u32, u8, u32,
                 }
                 let max_y = (height - fp.height).min(top - fp.height);
                 let y = atlas.lowest_fit(fp, x, range, max_y)?;
-                let trapped = atlas.trapped(fp, x, y) as f64;
+                // Above this many trapped texels the score exceeds `top` (y + height ≤ top;
+                // an excess of over one row at the weight, on the safe side of the rounding).
+                let slack = (top - (y + fp.height)) as f64 + 1.0;
+                let limit = match trapped_weight > 0.0 {
+                    true => (slack * fp.width as f64 / trapped_weight).min(u64::MAX as f64) as u64,
+                    false => u64::MAX,
+                };
+                let trapped = atlas.trapped_within(fp, x, y, limit)? as f64;
                 let score =
-                    y + fp.height + (TRAPPED_WEIGHT * trapped / fp.width as f64).round() as u32;
+                    y + fp.height + (trapped_weight * trapped / fp.width as f64).round() as u32;
                 bound.fetch_min(score, Relaxed);
                 Some((score, k, x, y))
             })
@@ -1024,16 +1140,47 @@ fn best_place(atlas: &Atlas, fps: &[Option<Footprint>]) -> Option<(u32, u8, u32,
     best
 }
 
-/// Packs the charts `order` (indices into `variants`, each chart's orientations) at density
-/// `s` into a grid `width` wide and `height` high; `None` as soon as one does not fit. Each
-/// chart, in each orientation and quarter turn whose box fits the grid and at every x, goes to
-/// its lowest free y ([`Atlas::lowest_fit`]); the placement with the lowest score (its top
-/// and the texels it traps), then the first orientation and the fewest turns, then the
-/// smallest x wins ([`best_place`]).
+/// The charts of one [`Rule`]: its order (indices into the variants) and the rule.
+struct Ordered<'r> {
+    order: Vec<usize>,
+    rule: &'r Rule,
+}
+
+/// The [`RULES`] tried on the charts `order` (indices into `variants`), each with the charts
+/// in its order: all of them up to [`RULE_CHARTS`] charts, else the first.
+fn ordered_rules<'r>(variants: &[Vec<Prepared>], order: &[usize]) -> Vec<Ordered<'r>> {
+    let tried: &'r [Rule] = if order.len() <= RULE_CHARTS {
+        &RULES[..]
+    } else {
+        &RULES[..1]
+    };
+    tried
+        .iter()
+        .map(|rule| {
+            let key = |i: usize| {
+                let p = &variants[i][0];
+                match rule.order {
+                    ChartOrder::Area => p.area,
+                    ChartOrder::BoxArea => p.size[0] * p.size[1],
+                    ChartOrder::ShorterSide => p.size[0].min(p.size[1]),
+                }
+            };
+            let mut order = order.to_vec();
+            order.sort_by(|&a, &b| key(b).total_cmp(&key(a)).then(a.cmp(&b)));
+            Ordered { order, rule }
+        })
+        .collect()
+}
+
+/// Packs the charts at density `s` into a grid `width` wide and `height` high by each of
+/// `rules` in turn ([`place_all`]), and returns the first packing that places them all
+/// (`None` where none does). Each chart's footprints (4 quarter turns of each orientation
+/// whose box fits the grid) are rasterized once for all the rules, the [`EXTRA_ANGLES`] ones
+/// when the first rule that asks for them is reached.
 fn attempt(
     variants: &[Vec<Prepared>],
     triangles: &[Vec<[u32; 3]>],
-    order: &[usize],
+    rules: &[Ordered],
     s: f64,
     width: u32,
     height: u32,
@@ -1044,35 +1191,89 @@ fn attempt(
         .map(|v| v.iter().map(|p| p.frame(s)).collect())
         .collect();
     let fits = |f: &([u32; 2], [f64; 2])| f.0[0].max(f.0[1]) <= width.min(height);
-    if order.iter().any(|&i| !frames[i].iter().any(fits)) {
+    let charts = &rules.first()?.order;
+    if charts.iter().any(|&i| !frames[i].iter().any(fits)) {
         return None;
     }
-    let footprints: Vec<Vec<Option<Footprint>>> = order
-        .par_iter()
-        .map(|&i| {
-            variants[i]
-                .iter()
-                .zip(&frames[i])
-                .flat_map(|(p, frame)| {
-                    let base = fits(frame).then(|| {
-                        let (size, offset) = *frame;
-                        rasterize(&p.texel_points(s, offset), &triangles[i], size)
-                    });
-                    match base {
-                        Some(b) => turned_footprints(&b).map(Some),
-                        None => [None, None, None, None],
-                    }
-                })
-                .collect()
-        })
+    // Per chart (by index), 4 footprints per orientation; `None` for an orientation too large
+    // for the grid or not rasterized (yet).
+    let mut footprints: Vec<Vec<Option<Footprint>>> = (0..variants.len())
+        .map(|i| (0..4 * variants[i].len()).map(|_| None).collect())
         .collect();
-    let texels: u64 = footprints
+    let rasterize_all = |footprints: &mut Vec<Vec<Option<Footprint>>>, extra: bool| {
+        footprints.par_iter_mut().enumerate().for_each(|(i, fps)| {
+            for (v, (p, frame)) in variants[i].iter().zip(&frames[i]).enumerate() {
+                if p.extra != extra || !fits(frame) {
+                    continue;
+                }
+                let (size, offset) = *frame;
+                let base = rasterize(&p.texel_points(s, offset), &triangles[i], size);
+                for (k, fp) in turned_footprints(&base).into_iter().enumerate() {
+                    fps[4 * v + k] = Some(fp);
+                }
+            }
+        });
+    };
+    rasterize_all(&mut footprints, false);
+    let texels: u64 = charts
         .iter()
-        .map(|f| f.iter().flatten().map(|fp| fp.texels).min().unwrap_or(0))
+        .map(|&i| {
+            let fps = footprints[i].iter().flatten();
+            fps.map(|fp| fp.texels).min().unwrap_or(0)
+        })
         .sum();
     if texels > width as u64 * height as u64 {
         return None;
     }
+    let mut extras = false;
+    for ordered in rules {
+        if ordered.rule.every_angle && !extras {
+            rasterize_all(&mut footprints, true);
+            extras = true;
+        }
+        let hide = !ordered.rule.every_angle;
+        let shown: Vec<Vec<Option<&Footprint>>> = footprints
+            .iter()
+            .enumerate()
+            .map(|(i, fps)| {
+                fps.iter()
+                    .enumerate()
+                    .map(|(k, fp)| fp.as_ref().filter(|_| !(hide && variants[i][k / 4].extra)))
+                    .collect()
+            })
+            .collect();
+        let placed = place_all(
+            &shown,
+            &ordered.order,
+            ordered.rule.trapped_weight,
+            width,
+            height,
+            padding,
+        );
+        if let Some((placements, rows_used)) = placed {
+            return Some(Attempt {
+                placements,
+                frames,
+                rows_used,
+            });
+        }
+    }
+    None
+}
+
+/// Places the charts `order` one after the other on an empty `width × height` grid, each
+/// in its footprints `footprints[i]` (4 quarter turns per orientation, `None` where not
+/// tried), at its best place ([`best_place`] with `trapped_weight`), and keeps `padding`
+/// texels around it; `None` as soon as one does not fit. Returns each chart's placement
+/// (indexed by chart) and the rows used.
+fn place_all(
+    footprints: &[Vec<Option<&Footprint>>],
+    order: &[usize],
+    trapped_weight: f64,
+    width: u32,
+    height: u32,
+    padding: u32,
+) -> Option<(Vec<Placement>, u32)> {
     let mut atlas = Atlas::new(width, height);
     let mut placements = vec![
         Placement {
@@ -1080,12 +1281,13 @@ fn attempt(
             turns: 0,
             at: [0, 0]
         };
-        variants.len()
+        footprints.len()
     ];
     let mut rows_used = 0u32;
-    for (&i, fps) in order.iter().zip(&footprints) {
-        let (_, k, x, y) = best_place(&atlas, fps)?;
-        let fp = fps[k as usize].as_ref().expect("the footprint placed");
+    for &i in order {
+        let fps = &footprints[i];
+        let (_, k, x, y) = best_place(&atlas, fps, trapped_weight)?;
+        let fp = fps[k as usize].expect("the footprint placed");
         atlas.place(fp, x, y, padding);
         placements[i] = Placement {
             variant: k / 4,
@@ -1094,11 +1296,7 @@ fn attempt(
         };
         rows_used = rows_used.max(y + fp.height);
     }
-    Some(Attempt {
-        placements,
-        frames,
-        rows_used,
-    })
+    Some((placements, rows_used))
 }
 
 /// The largest density at which `try_at` packs, searched from the upper bound `hi`: steps by
@@ -1107,7 +1305,7 @@ fn attempt(
 /// packing (`None` where no density succeeded), the densities tried, and the smallest one
 /// tried.
 fn largest_density(
-    try_at: impl Fn(f64) -> Option<Attempt>,
+    try_at: impl Fn(f64, bool) -> Option<Attempt>,
     hi: f64,
 ) -> (Option<(f64, Attempt)>, u32, f64) {
     let mut tries = 0;
@@ -1118,7 +1316,7 @@ fn largest_density(
     for _ in 0..=MAX_DESCENT {
         tries += 1;
         smallest = s;
-        if let Some(a) = try_at(s) {
+        if let Some(a) = try_at(s, true) {
             best = Some((s, a));
             break;
         }
@@ -1130,7 +1328,7 @@ fn largest_density(
             let mid = (lo * up).sqrt();
             tries += 1;
             smallest = smallest.min(mid);
-            match try_at(mid) {
+            match try_at(mid, false) {
                 Some(a) => {
                     lo = mid;
                     best = Some((mid, a));
@@ -1164,23 +1362,29 @@ fn largest_density(
 ///    box is tried in 4 exact quarter turns (x, y) ↦ (h − y, x), whose footprints are the
 ///    turned bitmaps. All orientations are tried in one search (two searches, the
 ///    minimum-area orientations alone and then all, took twice the time for a mean
-///    utilization 0.002 higher).
-/// 3. **Placement.** Charts by decreasing area (ties by index). Each is tried in every
-///    orientation and quarter turn at every column x, at the lowest y where its raw
-///    footprint meets none of the placed footprints dilated by `padding` (Chebyshev): holes
-///    under overhangs and concavities are used. The lowest score wins: the chart's top plus
-///    1.5 × the empty texels it traps under itself per column of its width (rows), then the
-///    first orientation and the fewest turns, then the smallest x. Against the lowest top
-///    alone, the trapped texels raised the mean utilization on the shared meshes' charts from
-///    0.667 to 0.682 (6 bisections). The search is a branch and bound (`best_place`) whose result is that of
-///    the exhaustive one. Two charts' texels are then more than `padding` apart in Chebyshev
-///    distance. Boxes lie inside the grid (no margin to the border).
+///    utilization 0.002 higher). Some rules (below) also try the minimum-area rectangle's
+///    orientation turned by 22.5°, 45° and 67.5°, each in its 4 quarter turns.
+/// 3. **Placement**, by a rule (`RULES`): the charts in its order (by decreasing area,
+///    box area or shorter side; ties by index). Each is tried in every orientation of the
+///    rule and quarter turn at every column x, at the lowest y where its raw footprint meets
+///    none of the placed footprints dilated by `padding` (Chebyshev): holes under overhangs
+///    and concavities are used. The lowest score wins: the chart's top plus w × the empty
+///    texels it traps under itself per column of its width (rows; w = 1.5 or 3 by the rule),
+///    then the first orientation and the fewest turns, then the smallest x. Against the
+///    lowest top alone, the trapped texels raised the mean utilization on the shared meshes'
+///    charts from 0.667 to 0.682 (6 bisections). The search is a branch and bound
+///    (`best_place`) whose result is that of the exhaustive one. Two charts' texels are then
+///    more than `padding` apart in Chebyshev distance. Boxes lie inside the grid (no margin
+///    to the border). At one density the rules are tried in turn until one places every
+///    chart (4 rules up to 128 charts, else the first alone; the footprints are rasterized
+///    once for all): the mean utilization of the 15 shared meshes' atlases goes 0.745 →
+///    0.757, for 2–4 times the packing time.
 /// 4. **Density.** With `texels_per_unit: Some(s)`, s is used as given. With `None`: the
 ///    upper bound is `min(resolution / sqrt(Σ areas), (resolution − 10⁻³) / longest side)`
 ///    (utilization 1; every chart fits in its most compact orientation); from it, steps by a
-///    factor 0.9 down until a packing succeeds (≤ 40), then 6 bisections of log s between the
-///    last failure and the success. At most 47 tries, each stopping at the first chart that
-///    does not fit.
+///    factor 0.9 down until a packing succeeds (≤ 40, by the first rule alone), then 6
+///    bisections of log s between the last failure and the success (every rule). At most 47
+///    densities tried, each rule stopping at the first chart that does not fit.
 ///
 /// Charts without points take no room (rotation 0). A chart's points that no triangle uses
 /// follow its motion and stay inside its box. The result is deterministic (parallel
@@ -1238,26 +1442,29 @@ pub fn pack_texels(
         .zip(triangles)
         .map(|(p, t)| Prepared::variants(p, t))
         .collect();
-    let mut order: Vec<usize> = (0..charts.len())
+    let order: Vec<usize> = (0..charts.len())
         .filter(|&i| !charts[i].is_empty())
         .collect();
-    order.sort_by(|&a, &b| {
-        variants[b][0]
-            .area
-            .total_cmp(&variants[a][0].area)
-            .then(a.cmp(&b))
-    });
-    let area: f64 = order.iter().map(|&i| variants[i][0].area).sum();
+    let rules = ordered_rules(&variants, &order);
+    // Summed by decreasing area (the first rule's order), as the packing's density is found.
+    let area: f64 = rules
+        .first()
+        .map_or(0.0, |r| r.order.iter().map(|&i| variants[i][0].area).sum());
     // A chart's longer side in its most compact orientation (the one that bounds s).
+    // (The base orientations: the square one is the least longer side over every angle.)
     let side = |i: usize| {
         variants[i]
             .iter()
+            .filter(|p| !p.extra)
             .map(Prepared::longer_side)
             .fold(f64::INFINITY, f64::min)
     };
     let longest = order.iter().map(|&i| side(i)).fold(0.0, f64::max);
-    let try_at =
-        |s: f64, height: u32| attempt(&variants, triangles, &order, s, resolution, height, padding);
+    // With `first`, the first rule alone (the descent); else every rule in turn.
+    let try_at = |s: f64, height: u32, first: bool| {
+        let rules = if first { &rules[..1] } else { &rules[..] };
+        attempt(&variants, triangles, rules, s, resolution, height, padding)
+    };
 
     let mut tries = 0u32;
     let (s, packed) = if order.is_empty() {
@@ -1267,6 +1474,7 @@ pub fn pack_texels(
         for &i in &order {
             let size = variants[i]
                 .iter()
+                .filter(|p| !p.extra)
                 .map(|p| p.frame(s).0)
                 .min_by_key(|size| size[0].max(size[1]))
                 .expect("every chart has an orientation");
@@ -1280,11 +1488,11 @@ pub fn pack_texels(
             }
         }
         tries += 1;
-        match try_at(s, resolution) {
+        match try_at(s, resolution, false) {
             Some(a) => (s, Some(a)),
             None => {
                 let tall = resolution.saturating_mul(OVERFLOW_ROWS);
-                let rows = try_at(s, tall).map(|a| a.rows_used);
+                let rows = try_at(s, tall, false).map(|a| a.rows_used);
                 return Err(TexelError::DoesNotFit {
                     rows,
                     texels_per_unit: s,
@@ -1297,7 +1505,8 @@ pub fn pack_texels(
         let hi = (r / area.sqrt()).min((r - 1e-3) / longest);
         // Only degenerate charts (points, or a zero-length side): any density will do.
         let hi = if hi.is_finite() && hi > 0.0 { hi } else { 1.0 };
-        let (best, searched, smallest) = largest_density(|s| try_at(s, resolution), hi);
+        let (best, searched, smallest) =
+            largest_density(|s, descent| try_at(s, resolution, descent), hi);
         tries += searched;
         let Some((s, kept)) = best else {
             return Err(TexelError::NoFit {
@@ -1940,7 +2149,8 @@ mod tests {
                 atlas.place(fp, x, y, 2);
             }
             let fps = random_footprints(&mut rng, 20.0);
-            let mut exhaustive = None;
+            // Every free place: (k, x, y, height, width, trapped texels).
+            let mut places = Vec::new();
             for (k, fp) in fps.iter().enumerate() {
                 let fp = fp.as_ref().unwrap();
                 for x in 0..=width - fp.width {
@@ -1949,16 +2159,59 @@ mod tests {
                     assert_eq!(found, lowest, "round {round}, footprint {k}, x {x}");
                     if let Some(y) = lowest {
                         let trapped = atlas.trapped(fp, x, y) as f64;
-                        let score = y
-                            + fp.height
-                            + (TRAPPED_WEIGHT * trapped / fp.width as f64).round() as u32;
-                        let c = (score, k as u8, x, y);
-                        exhaustive = Some(exhaustive.map_or(c, |e: (u32, u8, u32, u32)| e.min(c)));
+                        places.push((k as u8, x, y, fp.height, fp.width, trapped));
                     }
                 }
             }
-            assert_eq!(best_place(&atlas, &fps), exhaustive, "round {round}");
+            let refs: Vec<Option<&Footprint>> = fps.iter().map(Option::as_ref).collect();
+            // Every rule's weight, and 0 (no pruning by the trapped texels).
+            for weight in RULES.iter().map(|r| r.trapped_weight).chain([0.0]) {
+                let exhaustive = places
+                    .iter()
+                    .map(|&(k, x, y, h, w, trapped)| {
+                        let score = y + h + (weight * trapped / w as f64).round() as u32;
+                        (score, k, x, y)
+                    })
+                    .min();
+                let found = best_place(&atlas, &refs, weight);
+                assert_eq!(found, exhaustive, "round {round}, weight {weight}");
+            }
         }
+    }
+
+    /// The later rules pack, at the density the search found, charts that the first rule
+    /// alone does not: on some of 12 random sets (each packing checked by `pack_and_check`),
+    /// and every chart set at that density packs by all the rules in turn.
+    #[test]
+    fn later_rules_pack_what_the_first_does_not() {
+        let (resolution, padding) = (256u32, 2u32);
+        let options = TexelOptions::DEFAULT
+            .with_resolution(resolution)
+            .with_padding(padding);
+        let mut helped = 0;
+        for seed in 0..12u64 {
+            let charts = mixed_charts(24, seed);
+            let (p, _) = pack_and_check(&charts, &options);
+            let (uv, tris) = split(&charts);
+            let variants: Vec<Vec<Prepared>> = uv
+                .iter()
+                .zip(&tris)
+                .map(|(p, t)| Prepared::variants(p, t))
+                .collect();
+            let order: Vec<usize> = (0..uv.len()).filter(|&i| !uv[i].is_empty()).collect();
+            let rules = ordered_rules(&variants, &order);
+            assert_eq!(rules.len(), RULES.len());
+            let s = p.texels_per_unit;
+            let by = |rules: &[Ordered]| {
+                attempt(&variants, &tris, rules, s, resolution, resolution, padding).is_some()
+            };
+            assert!(by(&rules), "seed {seed}: all rules at s = {s}");
+            if !by(&rules[..1]) {
+                helped += 1;
+            }
+        }
+        eprintln!("the later rules packed 12 random sets {helped} times where the first did not");
+        assert!(helped >= 3);
     }
 
     #[test]
