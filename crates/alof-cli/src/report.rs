@@ -297,6 +297,10 @@ pub struct AtlasJson {
     /// Wall-clock milliseconds of the library call (the parts are charted in parallel: the
     /// stage times, summed over charts, add up to more).
     wall_ms: f64,
+    /// Wall-clock milliseconds of the packing cuts' search (0 without packing cuts).
+    packing_cuts_ms: f64,
+    /// Wall-clock milliseconds of the packing (the density search).
+    packing_ms: f64,
 }
 
 impl AtlasJson {
@@ -320,13 +324,15 @@ impl AtlasJson {
             outside_unit_square: atlas.padding_check.points_outside,
             unchecked_triangles: atlas.padding_check.invalid_triangles,
             wall_ms: ms(atlas.elapsed),
+            packing_cuts_ms: ms(atlas.packing_cuts_time),
+            packing_ms: ms(atlas.packing_time),
         }
     }
 
     /// The summary's line.
     fn line(&self) -> String {
         format!(
-            "  atlas      {r}×{r} texels, padding {}, {:.4} texels per unit, {} rows used, utilization {:.3}; {}, {}, {} cut for packing, seams {:.4} long (3D); made in {:.0} ms (wall; the stage times below are summed over the charts, charted in parallel)\n",
+            "  atlas      {r}×{r} texels, padding {}, {:.4} texels per unit, {} rows used, utilization {:.3}; {}, {}, {} cut for packing, seams {:.4} long (3D); made in {:.0} ms (wall; packing cuts {:.0} ms, packing {:.0} ms; the stage times below are summed over the charts, charted in parallel)\n",
             self.padding,
             self.texels_per_unit,
             self.rows_used,
@@ -336,6 +342,8 @@ impl AtlasJson {
             plural(self.packing_cuts, "piece"),
             self.seam_length,
             self.wall_ms,
+            self.packing_cuts_ms,
+            self.packing_ms,
             r = self.resolution,
         )
     }

@@ -83,6 +83,13 @@ fn a_closed_mesh_becomes_a_packed_atlas_with_its_report() {
     assert_eq!(atlas["padding_conflicts"], 0);
     assert_eq!(atlas["outside_unit_square"], 0);
     assert!(atlas["splits"].as_u64().unwrap() >= 1, "{atlas}");
+    // The packing's own times lie within the call's.
+    let ms = |key: &str| atlas[key].as_f64().unwrap();
+    assert!(ms("packing_ms") > 0.0, "{atlas}");
+    assert!(
+        ms("packing_cuts_ms") + ms("packing_ms") <= ms("wall_ms"),
+        "{atlas}"
+    );
     assert!(report["charts"].as_array().unwrap().len() >= 2);
     assert_eq!(report["distortion"]["flipped"], 0);
     assert_eq!(report["overlaps"]["overlapping_pairs"], 0);

@@ -132,6 +132,12 @@ pub struct Atlas {
     /// Wall-clock time of the whole call. The parts are charted in parallel, so the stage
     /// times of `map.timings` (summed over charts) add up to more than this.
     pub elapsed: Duration,
+    /// Wall-clock time of the packing cuts' search (`atlas/compact.rs`; zero without packing
+    /// cuts), counted in `map.timings.normalize`.
+    pub packing_cuts_time: Duration,
+    /// Wall-clock time of the packing (`layout::pack_texels`: the density search), counted in
+    /// `map.timings.normalize`.
+    pub packing_time: Duration,
 }
 
 /// Makes a texture atlas of a raw mesh (see the module documentation).
@@ -208,6 +214,7 @@ pub fn atlas_clean(cleaned: CleanMesh, options: &AtlasOptions) -> Result<Atlas, 
             w,
         )
     });
+    let packing_cuts_time = s.elapsed();
     let cleaned_vertices = cleaned.mesh.n_vertices();
     let (cleaned, triangle_has_uv) =
         assemble_charts(cleaned, &components, &mut pieces, &piece_component);
@@ -218,8 +225,10 @@ pub fn atlas_clean(cleaned: CleanMesh, options: &AtlasOptions) -> Result<Atlas, 
         .collect();
     let chart_triangles: Vec<Vec<[u32; 3]>> =
         pieces.iter().map(|p| p.mesh.triangles.clone()).collect();
+    let packing_start = Instant::now();
     let packing =
         pack_texels(&mut chart_uvs, &chart_triangles, &options.packing).map_err(Error::Packing)?;
+    let packing_time = packing_start.elapsed();
     drop(chart_triangles);
     let mesh = &cleaned.mesh;
     let uv = place_chart_uvs(mesh.n_vertices(), &pieces, chart_uvs);
@@ -264,6 +273,8 @@ pub fn atlas_clean(cleaned: CleanMesh, options: &AtlasOptions) -> Result<Atlas, 
         packing_cuts,
         seam_length,
         elapsed: start.elapsed(),
+        packing_cuts_time,
+        packing_time,
     })
 }
 

@@ -98,8 +98,8 @@ pub struct TexelPacking {
     pub utilization: f64,
     /// Angle each chart was turned by, radians in (−π, π] (0 for charts without points).
     pub rotations: Vec<f64>,
-    /// Densities tried (each a packing attempt by one rule or, up to 128 charts and beyond
-    /// the first density that fits, up to four in turn): at most 1 + 40 (descent) + 6
+    /// Densities tried (each a packing attempt by one rule or, up to 128 charts, in the
+    /// bisection and at a fixed density, up to four in turn): at most 1 + 40 (descent) + 6
     /// (bisection) = 47 with an automatic density, 1 with a fixed one.
     pub tries: u32,
 }
@@ -594,9 +594,9 @@ impl Prepared {
     /// The chart's orientations tried by the packer: turned about its centroid to its
     /// minimum-area rectangle (first), and, where that shrinks its longer side by more than
     /// [`SQUARE_GAIN`], to its smallest bounding square ([`min_square_rotation`]), which an
-    /// elongated chart reaches near the diagonal; then the [`EXTRA_ANGLES`] orientations
-    /// between the rectangle's quarter turns (flagged `extra`).
-    fn variants(points: &[[f64; 2]], triangles: &[[u32; 3]]) -> Vec<Self> {
+    /// elongated chart reaches near the diagonal; then, with `extra`, the [`EXTRA_ANGLES`]
+    /// orientations between the rectangle's quarter turns (flagged `extra`).
+    fn variants(points: &[[f64; 2]], triangles: &[[u32; 3]], extra: bool) -> Vec<Self> {
         let hull = convex_hull(points);
         let n = points.len().max(1) as f64;
         let g = points
@@ -615,7 +615,7 @@ impl Prepared {
             vec![base]
         };
         let angle = s.atan2(c);
-        for k in 1..=EXTRA_ANGLES {
+        for k in (1..=EXTRA_ANGLES).filter(|_| extra) {
             let a = angle + FRAC_PI_2 * k as f64 / (EXTRA_ANGLES + 1) as f64;
             let mut extra = Prepared::turned(points, triangles, g, (a.cos(), a.sin()));
             extra.extra = true;
@@ -993,8 +993,8 @@ struct Rule {
 }
 
 /// The packing rules tried at each density, in turn, until one packs every chart (the
-/// first alone in the descent of [`largest_density`], all in its bisection; only the first
-/// beyond [`RULE_CHARTS`] charts). Greedy packing is sensitive to order and score: on the
+/// first alone in the descent of [`largest_density`], all in its bisection and at a fixed
+/// density; only the first beyond [`RULE_CHARTS`] charts). Greedy packing is sensitive to order and score: on the
 /// charts `alof atlas` makes of the 15 shared meshes (repacked alone, 1024 texels, padding
 /// 2), 36 rules (6 orders × weights 0.75, 1.5, 3 × with or without every 22.5°) each gave
 /// a mean utilization of 0.673–0.746, the first rule below (the one used alone before)
@@ -1040,10 +1040,11 @@ const PLACE_BLOCK: usize = 256;
 
 /// Columns of a footprint (at most) over which [`best_place`] bounds a candidate's lowest
 /// free y from below before it sorts the candidates.
-const BOUND_COLUMNS: u32 = 64;
+const BOUND_COLUMNS: u32 = 16;
 
 /// The best place of a chart, `fps` its footprints (4 quarter turns per orientation, in the
-/// order of [`Prepared::variants`]; `None` for an orientation too large for the grid):
+/// order of [`Prepared::variants`]; `None` for an orientation too large for the grid or not
+/// tried by the rule):
 /// (score, k, x, y), k the footprint's index, over every footprint and every column x at its
 /// lowest free y ([`Atlas::lowest_fit`]), with the lowest score
 /// top + `trapped_weight` · trapped / width (rows; trapped: the empty texels left under
@@ -1191,8 +1192,14 @@ fn attempt(
         .map(|v| v.iter().map(|p| p.frame(s)).collect())
         .collect();
     let fits = |f: &([u32; 2], [f64; 2])| f.0[0].max(f.0[1]) <= width.min(height);
+    // Every chart must fit in a base orientation: the automatic density's upper bound and the
+    // fixed density's size check see to it (the extra orientations are not needed for that).
     let charts = &rules.first()?.order;
-    if charts.iter().any(|&i| !frames[i].iter().any(fits)) {
+    let base_fits = |i: usize| {
+        let mut base = variants[i].iter().zip(&frames[i]).filter(|(p, _)| !p.extra);
+        base.any(|(_, f)| fits(f))
+    };
+    if charts.iter().any(|&i| !base_fits(i)) {
         return None;
     }
     // Per chart (by index), 4 footprints per orientation; `None` for an orientation too large
@@ -1215,6 +1222,9 @@ fn attempt(
         });
     };
     rasterize_all(&mut footprints, false);
+    // Too many texels for the grid even at each chart's smallest base footprint: no rule can
+    // place them all (an extra orientation could have fewer texels, by about its outline,
+    // which matters only at a utilization near 1).
     let texels: u64 = charts
         .iter()
         .map(|&i| {
@@ -1377,8 +1387,8 @@ fn largest_density(
 ///    more than `padding` apart in Chebyshev distance. Boxes lie inside the grid (no margin
 ///    to the border). At one density the rules are tried in turn until one places every
 ///    chart (4 rules up to 128 charts, else the first alone; the footprints are rasterized
-///    once for all): the mean utilization of the 15 shared meshes' atlases goes 0.745 →
-///    0.757, for 2–4 times the packing time.
+///    once for all): the mean utilization of the 15 shared meshes' atlases goes 0.744 →
+///    0.758 (BENCHMARKS-atlas.md), for 2–4 times the packing time.
 /// 4. **Density.** With `texels_per_unit: Some(s)`, s is used as given. With `None`: the
 ///    upper bound is `min(resolution / sqrt(Σ areas), (resolution − 10⁻³) / longest side)`
 ///    (utilization 1; every chart fits in its most compact orientation); from it, steps by a
@@ -1437,10 +1447,12 @@ pub fn pack_texels(
             }
         }
     }
+    // The extra orientations only where the rules that try them are (`ordered_rules`).
+    let every_angle = charts.iter().filter(|c| !c.is_empty()).count() <= RULE_CHARTS;
     let variants: Vec<Vec<Prepared>> = charts
         .par_iter()
         .zip(triangles)
-        .map(|(p, t)| Prepared::variants(p, t))
+        .map(|(p, t)| Prepared::variants(p, t, every_angle))
         .collect();
     let order: Vec<usize> = (0..charts.len())
         .filter(|&i| !charts[i].is_empty())
@@ -2149,10 +2161,16 @@ mod tests {
                 atlas.place(fp, x, y, 2);
             }
             let fps = random_footprints(&mut rng, 20.0);
+            // Slots a rule does not try (`None`) among the footprints, as `attempt` hides them.
+            let refs: Vec<Option<&Footprint>> = [Some(0), None, Some(1), None, None, Some(2)]
+                .into_iter()
+                .chain([Some(3)])
+                .map(|i| i.and_then(|i: usize| fps[i].as_ref()))
+                .collect();
             // Every free place: (k, x, y, height, width, trapped texels).
             let mut places = Vec::new();
-            for (k, fp) in fps.iter().enumerate() {
-                let fp = fp.as_ref().unwrap();
+            for (k, fp) in refs.iter().enumerate() {
+                let Some(fp) = fp else { continue };
                 for x in 0..=width - fp.width {
                     let lowest = (0..=height - fp.height).find(|&y| !collides(&atlas, fp, x, y));
                     let found = atlas.lowest_fit(fp, x, atlas.fit_range(fp, x), height - fp.height);
@@ -2163,9 +2181,12 @@ mod tests {
                     }
                 }
             }
-            let refs: Vec<Option<&Footprint>> = fps.iter().map(Option::as_ref).collect();
             // Every rule's weight, and 0 (no pruning by the trapped texels).
-            for weight in RULES.iter().map(|r| r.trapped_weight).chain([0.0]) {
+            let mut weights: Vec<f64> = RULES.iter().map(|r| r.trapped_weight).collect();
+            weights.push(0.0);
+            weights.sort_by(f64::total_cmp);
+            weights.dedup();
+            for weight in weights {
                 let exhaustive = places
                     .iter()
                     .map(|&(k, x, y, h, w, trapped)| {
@@ -2181,14 +2202,15 @@ mod tests {
 
     /// The later rules pack, at the density the search found, charts that the first rule
     /// alone does not: on some of 12 random sets (each packing checked by `pack_and_check`),
-    /// and every chart set at that density packs by all the rules in turn.
+    /// some of them with a chart in one of the extra orientations. Beyond [`RULE_CHARTS`]
+    /// charts the first rule alone is tried.
     #[test]
     fn later_rules_pack_what_the_first_does_not() {
         let (resolution, padding) = (256u32, 2u32);
         let options = TexelOptions::DEFAULT
             .with_resolution(resolution)
             .with_padding(padding);
-        let mut helped = 0;
+        let (mut helped, mut turned) = (0, 0);
         for seed in 0..12u64 {
             let charts = mixed_charts(24, seed);
             let (p, _) = pack_and_check(&charts, &options);
@@ -2196,22 +2218,42 @@ mod tests {
             let variants: Vec<Vec<Prepared>> = uv
                 .iter()
                 .zip(&tris)
-                .map(|(p, t)| Prepared::variants(p, t))
+                .map(|(p, t)| Prepared::variants(p, t, true))
                 .collect();
             let order: Vec<usize> = (0..uv.len()).filter(|&i| !uv[i].is_empty()).collect();
             let rules = ordered_rules(&variants, &order);
             assert_eq!(rules.len(), RULES.len());
             let s = p.texels_per_unit;
             let by = |rules: &[Ordered]| {
-                attempt(&variants, &tris, rules, s, resolution, resolution, padding).is_some()
+                attempt(&variants, &tris, rules, s, resolution, resolution, padding)
             };
-            assert!(by(&rules), "seed {seed}: all rules at s = {s}");
-            if !by(&rules[..1]) {
+            if by(&rules[..1]).is_none() {
                 helped += 1;
+                let packed = by(&rules).expect("the density the search found fits");
+                let extra = |&i: &usize| variants[i][packed.placements[i].variant as usize].extra;
+                if order.iter().any(extra) {
+                    turned += 1;
+                }
             }
         }
-        eprintln!("the later rules packed 12 random sets {helped} times where the first did not");
-        assert!(helped >= 3);
+        eprintln!(
+            "the later rules packed {helped} of 12 random sets where the first did not, \
+             {turned} of them with an extra orientation"
+        );
+        assert!(helped >= 3 && turned >= 1, "{helped} {turned}");
+
+        let many = mixed_charts(RULE_CHARTS, 1);
+        let (uv, tris) = split(&many);
+        assert_eq!(uv.len(), RULE_CHARTS + 1);
+        let variants: Vec<Vec<Prepared>> = uv
+            .iter()
+            .zip(&tris)
+            .map(|(p, t)| Prepared::variants(p, t, false))
+            .collect();
+        assert!(variants.iter().flatten().all(|p| !p.extra));
+        let order: Vec<usize> = (0..uv.len()).collect();
+        assert_eq!(ordered_rules(&variants, &order).len(), 1);
+        assert_eq!(ordered_rules(&variants, &order[1..]).len(), RULES.len());
     }
 
     #[test]
