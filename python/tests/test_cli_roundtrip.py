@@ -32,8 +32,9 @@ def assert_same_map(m: alof.Map, obj_path, report_path=None):
             assert m.report[key] == cli_report[key], key
         assert len(m.report["charts"]) == len(cli_report["charts"])
         if "atlas" in cli_report:
-            ours = {k: v for k, v in m.report["atlas"].items() if k != "wall_ms"}
-            theirs = {k: v for k, v in cli_report["atlas"].items() if k != "wall_ms"}
+            # All but the times (`wall_ms`, `packing_cuts_ms`, `packing_ms`).
+            ours = {k: v for k, v in m.report["atlas"].items() if not k.endswith("_ms")}
+            theirs = {k: v for k, v in cli_report["atlas"].items() if not k.endswith("_ms")}
             assert ours == theirs
 
 
