@@ -16,6 +16,7 @@
 //! - [`check_texel_padding`] checks a packed atlas independently of the packer.
 
 use super::pack::{convex_hull, min_area_rotation, min_square_rotation};
+use crate::geom::signed_area_uv;
 use rayon::prelude::*;
 use std::f64::consts::FRAC_PI_2;
 
@@ -602,13 +603,17 @@ impl Prepared {
         let g = points
             .iter()
             .fold([0.0, 0.0], |s, p| [s[0] + p[0] / n, s[1] + p[1] / n]);
+        let area = triangles
+            .iter()
+            .map(|t| signed_area_uv(t.map(|v| points[v as usize])).abs())
+            .sum();
         if hull.len() < 3 {
-            return vec![Prepared::turned(points, triangles, g, (1.0, 0.0))];
+            return vec![Prepared::turned(points, g, (1.0, 0.0), area, false)];
         }
         let centred: Vec<[f64; 2]> = hull.iter().map(|p| [p[0] - g[0], p[1] - g[1]]).collect();
         let (c, s) = min_area_rotation(&centred);
-        let base = Prepared::turned(points, triangles, g, (c, s));
-        let square = Prepared::turned(points, triangles, g, min_square_rotation(&centred));
+        let base = Prepared::turned(points, g, (c, s), area, false);
+        let square = Prepared::turned(points, g, min_square_rotation(&centred), area, false);
         let mut variants = if square.longer_side() < base.longer_side() * (1.0 - SQUARE_GAIN) {
             vec![base, square]
         } else {
@@ -617,9 +622,7 @@ impl Prepared {
         let angle = s.atan2(c);
         for k in (1..=EXTRA_ANGLES).filter(|_| extra) {
             let a = angle + FRAC_PI_2 * k as f64 / (EXTRA_ANGLES + 1) as f64;
-            let mut extra = Prepared::turned(points, triangles, g, (a.cos(), a.sin()));
-            extra.extra = true;
-            variants.push(extra);
+            variants.push(Prepared::turned(points, g, (a.cos(), a.sin()), area, true));
         }
         variants
     }
@@ -629,12 +632,14 @@ impl Prepared {
         self.size[0].max(self.size[1])
     }
 
-    /// The chart turned by (c, s) = (cos α, sin α) about `g`.
+    /// The chart turned by (c, s) = (cos α, sin α) about `g`; `area` its Σ |triangle area|
+    /// (the same in every orientation) and `extra` the flag of [`Prepared::extra`].
     fn turned(
         points: &[[f64; 2]],
-        triangles: &[[u32; 3]],
         g: [f64; 2],
         (c, s): (f64, f64),
+        area: f64,
+        extra: bool,
     ) -> Self {
         let turned: Vec<[f64; 2]> = points
             .iter()
@@ -644,16 +649,9 @@ impl Prepared {
             })
             .collect();
         let (lo, hi) = super::bbox(&turned).unwrap_or(([0.0; 2], [0.0; 2]));
-        let area = triangles
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|v| points[v as usize]);
-                ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])).abs() / 2.0
-            })
-            .sum();
         Prepared {
             turned,
-            extra: false,
+            extra,
             lo,
             size: [hi[0] - lo[0], hi[1] - lo[1]],
             angle: s.atan2(c),
@@ -1122,9 +1120,11 @@ fn best_place(
                 // Above this many trapped texels the score exceeds `top` (y + height ≤ top;
                 // an excess of over one row at the weight, on the safe side of the rounding).
                 let slack = (top - (y + fp.height)) as f64 + 1.0;
-                let limit = match trapped_weight > 0.0 {
-                    true => (slack * fp.width as f64 / trapped_weight).min(u64::MAX as f64) as u64,
-                    false => u64::MAX,
+                // (`as` saturates: no limit at a weight of 0.)
+                let limit = if trapped_weight > 0.0 {
+                    (slack * fp.width as f64 / trapped_weight) as u64
+                } else {
+                    u64::MAX
                 };
                 let trapped = atlas.trapped_within(fp, x, y, limit)? as f64;
                 let score =
@@ -1142,20 +1142,24 @@ fn best_place(
 }
 
 /// The charts of one [`Rule`]: its order (indices into the variants) and the rule.
-struct Ordered<'r> {
+struct Ordered {
     order: Vec<usize>,
-    rule: &'r Rule,
+    rule: &'static Rule,
 }
 
-/// The [`RULES`] tried on the charts `order` (indices into `variants`), each with the charts
-/// in its order: all of them up to [`RULE_CHARTS`] charts, else the first.
-fn ordered_rules<'r>(variants: &[Vec<Prepared>], order: &[usize]) -> Vec<Ordered<'r>> {
-    let tried: &'r [Rule] = if order.len() <= RULE_CHARTS {
-        &RULES[..]
+/// The [`RULES`] tried on `charts` charts: all of them up to [`RULE_CHARTS`], else the first.
+fn rules_for(charts: usize) -> &'static [Rule] {
+    if charts <= RULE_CHARTS {
+        &RULES
     } else {
         &RULES[..1]
-    };
-    tried
+    }
+}
+
+/// The rules tried on the charts `order` ([`rules_for`]; indices into `variants`), each with
+/// the charts in its order.
+fn ordered_rules(variants: &[Vec<Prepared>], order: &[usize]) -> Vec<Ordered> {
+    rules_for(order.len())
         .iter()
         .map(|rule| {
             let key = |i: usize| {
@@ -1447,15 +1451,15 @@ pub fn pack_texels(
             }
         }
     }
-    // The extra orientations only where the rules that try them are (`ordered_rules`).
-    let every_angle = charts.iter().filter(|c| !c.is_empty()).count() <= RULE_CHARTS;
+    let order: Vec<usize> = (0..charts.len())
+        .filter(|&i| !charts[i].is_empty())
+        .collect();
+    // The extra orientations only where a rule tried tries them.
+    let every_angle = rules_for(order.len()).iter().any(|r| r.every_angle);
     let variants: Vec<Vec<Prepared>> = charts
         .par_iter()
         .zip(triangles)
         .map(|(p, t)| Prepared::variants(p, t, every_angle))
-        .collect();
-    let order: Vec<usize> = (0..charts.len())
-        .filter(|&i| !charts[i].is_empty())
         .collect();
     let rules = ordered_rules(&variants, &order);
     // Summed by decreasing area (the first rule's order), as the packing's density is found.
@@ -2162,9 +2166,9 @@ mod tests {
             }
             let fps = random_footprints(&mut rng, 20.0);
             // Slots a rule does not try (`None`) among the footprints, as `attempt` hides them.
-            let refs: Vec<Option<&Footprint>> = [Some(0), None, Some(1), None, None, Some(2)]
-                .into_iter()
-                .chain([Some(3)])
+            let slots = [Some(0), None, Some(1), None, None, Some(2), Some(3)];
+            let refs: Vec<Option<&Footprint>> = slots
+                .iter()
                 .map(|i| i.and_then(|i: usize| fps[i].as_ref()))
                 .collect();
             // Every free place: (k, x, y, height, width, trapped texels).

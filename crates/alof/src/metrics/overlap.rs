@@ -593,12 +593,13 @@ pub const FAN_ANGLE_TOL: f64 = 1e-6;
 /// coordinates, exactly; k must be 1. At a boundary vertex the open fan's UV angles must sum
 /// below 2π by [`FAN_ANGLE_TOL`]. For such a map the number of triangles over a point off the
 /// boundary's image is the sum of the boundary loops' winding numbers around it (the degree of
-/// the map there), so it is at most one everywhere when the loops are simple and disjoint. Those are tested strictly:
-/// no two boundary edges without a common vertex cross, touch, or come within the tolerance ε
-/// of [`overlaps`] (a loop touching itself at a vertex is not simple; [`boundary_crossings`]
-/// does not count it). Cost O(n): a few passes over the triangles, a counting sort of their
-/// edges with a small sort per vertex, and the boundary's candidate pairs; against the full
-/// test's candidate pairs of all triangles (0.19–0.26 s against 0.77 s at 2.1M triangles).
+/// the map there), so it is at most one everywhere when the loops are simple and disjoint.
+/// Those are tested strictly: no two boundary edges without a common vertex cross, touch, or
+/// come within the tolerance ε of [`overlaps`] (a loop touching itself at a vertex is not
+/// simple; [`boundary_crossings`] does not count it). Cost O(n): a few passes over the
+/// triangles, a counting sort of their edges with a small sort per vertex, and the boundary's
+/// candidate pairs; against the full test's candidate pairs of all triangles (0.19–0.26 s
+/// against 0.77 s at 2.1M triangles).
 pub fn injective_by_boundary(uv: &[[f64; 2]], uv_triangles: &[[u32; 3]]) -> bool {
     proved_boundary(uv, uv_triangles).is_some()
 }
